@@ -1,0 +1,161 @@
+"""Build a Blender scene from a scene description, replacing what an earlier build made.
+
+Everything is created first and the previous build is removed only once the new one is complete;
+if anything fails, what was created is removed again and the scene is left as it was.
+"""
+
+from __future__ import annotations
+
+import bpy
+from mathutils import Matrix, Vector
+
+from ..core.scene import Scene
+from ..nodes import groups
+from ..nodes.material import make_material
+from . import mesh
+from .properties import ATTRIBUTE
+
+COLLECTION = "Illumination Lab"
+LAB_SCENE = "Illumination Lab"
+BLENDER_LIGHT_TYPES = {"point": "POINT", "spot": "SPOT", "directional": "SUN"}
+
+
+def lab_scene() -> bpy.types.Scene:
+    """The scene slide scenes are built in (created on first use), so other scenes are never touched."""
+    return bpy.data.scenes.get(LAB_SCENE) or bpy.data.scenes.new(LAB_SCENE)
+
+
+def built_collection(scene: bpy.types.Scene) -> bpy.types.Collection | None:
+    return next((c for c in scene.collection.children if c.get("il_built")), None)
+
+
+def build_scene(desc: Scene, scene: bpy.types.Scene) -> bpy.types.Collection:
+    """Make `scene` show `desc`: camera, lights, spheres and their slide materials, settings, black world."""
+    created: list[bpy.types.ID] = []
+    old = built_collection(scene)
+    coll = _new(created, bpy.data.collections, COLLECTION)
+    coll["il_built"] = True
+    scene.collection.children.link(coll)
+    if old is not None:
+        scene.collection.children.unlink(old)
+    try:
+        _build_into(desc, scene, coll, created)
+    except BaseException:
+        scene.collection.children.unlink(coll)
+        if old is not None:
+            scene.collection.children.link(old)
+        for block in reversed(created):
+            _remove(block)
+        if old is not None:
+            groups.model_group(scene)  # rebind the rig to the lights that are back
+        raise
+    if old is not None:
+        remove_collection(old)
+    coll.name = COLLECTION
+    return coll
+
+
+def remove_collection(coll: bpy.types.Collection) -> None:
+    """Delete a built collection with its objects and whatever data only they used."""
+    data = {o.data for o in coll.objects if o.data is not None}
+    data |= {s.material for o in coll.objects for s in o.material_slots if s.material is not None}
+    for obj in list(coll.objects):
+        bpy.data.objects.remove(obj)
+    for block in data:
+        if block.users == 0:
+            _remove(block)
+    bpy.data.collections.remove(coll)
+
+
+def _new(created: list, collection, name: str, *args):
+    block = collection.new(name, *args)
+    created.append(block)
+    return block
+
+
+def _remove(block: bpy.types.ID) -> None:
+    try:
+        bpy.data.batch_remove([block])
+    except ReferenceError:  # already removed together with its owner
+        return
+
+
+def _build_into(desc: Scene, scene, coll, created) -> None:
+    settings = getattr(scene, ATTRIBUTE)
+    _camera(desc, scene, coll, created)
+    for light in desc.lights:
+        _light(light, coll, created)
+    settings.ambient = desc.ambient
+    for term in ("intrinsic", "ambient", "diffuse", "specular", "attenuation"):
+        setattr(settings, f"use_{term}", getattr(desc.options, term))
+    settings.saturation = desc.options.saturation.upper()
+    settings.use_fog = desc.fog.enabled
+    for key in ("z_a", "z_b", "s_a", "s_b"):
+        setattr(settings, key, getattr(desc.fog, key))
+    settings.fog_color = desc.fog.color
+
+    model = groups.model_group(scene)
+    materials = {}
+    for key, m in desc.materials.items():
+        materials[key] = make_material(key, m, model)
+        created.append(materials[key])
+    meshes = {}
+    for index, ob in enumerate(desc.objects, start=1):
+        shape = (ob.segments, ob.rings, ob.radius)
+        if shape not in meshes:
+            meshes[shape] = mesh.uv_sphere(f"IL Sphere {ob.segments}x{ob.rings}", ob.segments, ob.rings, ob.radius)
+            meshes[shape].materials.append(None)  # one slot, filled per object: spheres share the mesh
+            created.append(meshes[shape])
+        obj = _new(created, bpy.data.objects, ob.name, meshes[shape])
+        coll.objects.link(obj)
+        obj.location = ob.center
+        obj.pass_index = index  # the object-index pass tells the reference which object a pixel shows
+        slot = obj.material_slots[0]
+        slot.link = "OBJECT"
+        slot.material = materials[ob.material]
+        tag = getattr(obj, ATTRIBUTE)
+        tag.shape, tag.radius, tag.segments, tag.rings = "SPHERE", ob.radius, ob.segments, ob.rings
+
+    world = scene.world or _new(created, bpy.data.worlds, "IL World")
+    world.color = (0.0, 0.0, 0.0)
+    if world.node_tree is not None:
+        for node in world.node_tree.nodes:
+            if node.type == "BACKGROUND":
+                node.inputs["Color"].default_value = (0.0, 0.0, 0.0, 1.0)
+    scene.world = world
+    scene.render.resolution_x, scene.render.resolution_y = desc.camera.resolution
+    scene.render.resolution_percentage = 100
+
+
+def _camera(desc: Scene, scene, coll, created) -> None:
+    c = desc.camera
+    data = _new(created, bpy.data.cameras, "IL Camera")
+    data.type = c.type
+    data.sensor_fit = "HORIZONTAL"
+    if c.type == "PERSP":
+        data.angle_x = c.fov_x
+    data.ortho_scale = c.ortho_scale
+    data.clip_start = c.clip_start
+    data.clip_end = max(1000.0, 10.0 * c.clip_start)
+    obj = _new(created, bpy.data.objects, "IL Camera", data)
+    coll.objects.link(obj)
+    obj.matrix_world = Matrix(c.matrix_world)
+    scene.camera = obj
+
+
+def _light(light, coll, created) -> None:
+    data = _new(created, bpy.data.lights, light.name, BLENDER_LIGHT_TYPES[light.type])
+    power = max(light.color)
+    data.energy = power
+    data.color = [x / power for x in light.color] if power > 0 else (1.0, 1.0, 1.0)
+    data.shadow_soft_size = 0.0  # a point source (S12); matters only to the ray-traced paths
+    if light.type == "spot":
+        data.spot_size = 2.0 * light.spot_angle
+        data.spot_blend = 0.0
+    settings = getattr(data, ATTRIBUTE)
+    for key in ("c1", "c2", "c3", "spot_exponent"):
+        setattr(settings, key, getattr(light, key))
+    obj = _new(created, bpy.data.objects, light.name, data)
+    coll.objects.link(obj)
+    obj.location = light.location
+    obj.rotation_euler = Vector(light.direction).to_track_quat("-Z", "Y").to_euler("XYZ")

@@ -1,0 +1,109 @@
+"""Read a Blender scene back as a scene description: what was actually rendered, edits included."""
+
+from __future__ import annotations
+
+import math
+
+import bpy
+from mathutils import Vector
+
+from ..core.scene import Camera, Fog, Light, Object, Options, Scene
+from ..nodes.groups import BLENDER_LIGHT_KINDS, scene_lights
+from ..nodes.material import model_node, read_material
+from .properties import ATTRIBUTE
+
+
+def resolution(scene: bpy.types.Scene) -> tuple[int, int]:
+    r = scene.render
+    return (r.resolution_x * r.resolution_percentage // 100, r.resolution_y * r.resolution_percentage // 100)
+
+
+def camera(scene: bpy.types.Scene) -> Camera:
+    obj = scene.camera
+    if obj is None:
+        raise ValueError(f"scene {scene.name!r} has no camera")
+    cam = obj.data
+    w, h = resolution(scene)
+    fit_height = cam.sensor_fit == "VERTICAL" or (cam.sensor_fit == "AUTO" and h > w)
+    sensor = cam.sensor_height if cam.sensor_fit == "VERTICAL" else cam.sensor_width
+    widen = w / h if fit_height else 1.0  # the fitted size spans the height: scale it to the width
+    return Camera(
+        matrix_world=tuple(tuple(float(x) for x in row) for row in obj.matrix_world),
+        type="ORTHO" if cam.type == "ORTHO" else "PERSP",
+        fov_x=2.0 * math.atan(sensor / (2.0 * cam.lens) * widen),
+        ortho_scale=cam.ortho_scale * widen,
+        resolution=(w, h),
+        clip_start=cam.clip_start,
+    )
+
+
+def light(obj: bpy.types.Object) -> Light:
+    data = obj.data
+    power = 0.0 if obj.hide_render else data.energy
+    direction = (obj.matrix_world.to_3x3() @ Vector((0.0, 0.0, -1.0))).normalized()
+    settings = getattr(data, ATTRIBUTE)
+    return Light(
+        name=obj.name,
+        type=BLENDER_LIGHT_KINDS[data.type],
+        location=tuple(obj.matrix_world.translation),
+        direction=tuple(direction),
+        color=tuple(power * c for c in data.color),
+        c1=settings.c1,
+        c2=settings.c2,
+        c3=settings.c3,
+        spot_angle=data.spot_size / 2.0 if data.type == "SPOT" else Light.spot_angle,
+        spot_exponent=settings.spot_exponent,
+    )
+
+
+def described_objects(scene: bpy.types.Scene) -> list[bpy.types.Object]:
+    """The built spheres that carry a slide material, sorted by name."""
+    return sorted(
+        (
+            o
+            for o in scene.objects
+            if getattr(o, ATTRIBUTE).shape == "SPHERE" and model_node(o.active_material) is not None
+        ),
+        key=lambda o: o.name,
+    )
+
+
+def describe(scene: bpy.types.Scene) -> Scene:
+    """The scene description of `scene`: its camera, built spheres, their materials, lights and settings.
+
+    Objects are listed by name; `described_objects` gives the Blender objects in the same order.
+    """
+    scene.view_layers[0].update()  # world matrices of objects moved since the last evaluation
+    objects, materials = [], {}
+    for obj in described_objects(scene):
+        tag = getattr(obj, ATTRIBUTE)
+        mat = obj.active_material
+        materials[mat.name] = read_material(mat)
+        objects.append(
+            Object(
+                name=obj.name,
+                material=mat.name,
+                shape="sphere",
+                center=tuple(obj.matrix_world.translation),
+                radius=tag.radius * max(obj.matrix_world.to_scale()),
+                segments=tag.segments,
+                rings=tag.rings,
+            )
+        )
+    s = getattr(scene, ATTRIBUTE)
+    return Scene(
+        camera=camera(scene),
+        objects=objects,
+        materials=materials,
+        lights=[light(o) for o in scene_lights(scene)],
+        ambient=tuple(s.ambient),
+        fog=Fog(enabled=s.use_fog, z_a=s.z_a, z_b=s.z_b, s_a=s.s_a, s_b=s.s_b, color=tuple(s.fog_color)),
+        options=Options(
+            intrinsic=s.use_intrinsic,
+            ambient=s.use_ambient,
+            diffuse=s.use_diffuse,
+            specular=s.use_specular,
+            attenuation=s.use_attenuation,
+            saturation=s.saturation.lower(),
+        ),
+    )

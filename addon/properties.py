@@ -1,0 +1,76 @@
+"""RNA properties the node groups read through drivers: per light, per scene, and per built object.
+
+Material coefficients are not here: they live on each material's group node (one source of truth).
+Ranges and descriptions come from core.params, the same table the validator and the sockets use.
+"""
+
+import bpy
+
+from ..core import params as P
+from ..core.scene import Options
+
+SATURATION_ITEMS = [(s.upper(), s.capitalize(), P.SATURATION_HELP[s], i) for i, s in enumerate(P.SATURATION)]
+
+
+def rna_float(p: P.Param):
+    """A Float(Vector)Property described by a row of core.params."""
+    common = {"name": p.label, "description": p.description, "default": p.default, "min": p.min, "max": p.max}
+    if p.size > 1:
+        return bpy.props.FloatVectorProperty(size=p.size, subtype="COLOR", soft_max=1.0, **common)
+    return bpy.props.FloatProperty(subtype=p.subtype, **common)
+
+
+class LightSettings(bpy.types.PropertyGroup):
+    """The slides' light parameters that a Blender light has no property for: attenuation and spot exponent."""
+
+    __annotations__ = {key: rna_float(p) for key, p in P.LIGHT.items()}
+
+
+class SceneSettings(bpy.types.PropertyGroup):
+    """Scene-wide model settings: ambient light, which terms are on, depth fog and saturation."""
+
+    __annotations__ = {
+        "ambient": rna_float(P.SCENE["ambient"]),
+        **{
+            f"use_{t}": bpy.props.BoolProperty(
+                name=t.capitalize(), description=P.TERM_HELP[t], default=getattr(Options, t)
+            )
+            for t in P.TERMS
+        },
+        "saturation": bpy.props.EnumProperty(
+            name="Saturation", description="What happens above 1 (S11)", items=SATURATION_ITEMS
+        ),
+        "use_fog": bpy.props.BoolProperty(name="Depth Fog", description="Blend towards I_B with view depth (S8)"),
+        **{key: rna_float(P.SCENE[key]) for key in ("z_a", "z_b", "s_a", "s_b", "fog_color")},
+    }
+
+
+class ObjectSettings(bpy.types.PropertyGroup):
+    """What a built object stands for, so a render can describe the analytic shape it approximates."""
+
+    shape: bpy.props.EnumProperty(
+        name="Shape",
+        items=[("NONE", "None", "Not built by Illumination Lab"), ("SPHERE", "Sphere", "A tessellated sphere")],
+    )
+    radius: bpy.props.FloatProperty(name="Radius", description="Radius of the analytic sphere", default=1.0, min=0.0)
+    segments: bpy.props.IntProperty(name="Segments", description="Segments around the sphere's axis", default=0, min=0)
+    rings: bpy.props.IntProperty(name="Rings", description="Rings from pole to pole", default=0, min=0)
+
+
+CLASSES = (LightSettings, SceneSettings, ObjectSettings)
+POINTERS = ((bpy.types.Light, LightSettings), (bpy.types.Scene, SceneSettings), (bpy.types.Object, ObjectSettings))
+ATTRIBUTE = "illumination_lab"
+
+
+def register():
+    for cls in CLASSES:
+        bpy.utils.register_class(cls)
+    for owner, cls in POINTERS:
+        setattr(owner, ATTRIBUTE, bpy.props.PointerProperty(type=cls))
+
+
+def unregister():
+    for owner, _ in reversed(POINTERS):
+        delattr(owner, ATTRIBUTE)
+    for cls in reversed(CLASSES):
+        bpy.utils.unregister_class(cls)

@@ -1,0 +1,77 @@
+"""Render the node path: Cycles evaluating the emission-only slide materials, read back as float arrays.
+
+Every setting here follows from what the emission path needs and nothing more: one camera ray per
+pixel through the pixel centre (box filter of the smallest width), no bounces, no light sampling,
+no denoising, transparent film, raw linear output. That makes a render exact: the pixel value is the
+shader's value at the point the ray hit.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from pathlib import Path
+
+import bpy
+
+from ..core import exr, model
+from .describe import described_objects
+
+PASSES = ("Combined", "Position", "Normal", "IndexOB")
+
+
+def configure_emission_path(scene: bpy.types.Scene) -> None:
+    """Cycles settings for an exact, minimal render of emission-only materials."""
+    scene.render.engine = "CYCLES"
+    c = scene.cycles
+    c.device = "CPU"
+    c.samples = 1
+    c.use_adaptive_sampling = False
+    c.use_denoising = False
+    c.pixel_filter_type = "BOX"
+    c.filter_width = 0.01  # Cycles' minimum: the sample sits at the pixel centre
+    for bounces in (
+        "max_bounces",
+        "diffuse_bounces",
+        "glossy_bounces",
+        "transmission_bounces",
+        "volume_bounces",
+        "transparent_max_bounces",
+    ):
+        setattr(c, bounces, 0)
+    c.caustics_reflective = c.caustics_refractive = False
+    scene.render.film_transparent = True
+    view = scene.view_settings
+    view.view_transform, view.look, view.exposure, view.gamma = "Standard", "None", 0.0, 1.0
+    layer = scene.view_layers[0]
+    layer.use_pass_position = layer.use_pass_normal = layer.use_pass_object_index = True
+    settings = scene.render.image_settings
+    if hasattr(settings, "media_type"):  # Blender 5.0 splits the format choice in two
+        settings.media_type = "MULTI_LAYER_IMAGE"
+    settings.file_format = "OPEN_EXR_MULTILAYER"
+    settings.color_depth = "32"
+    settings.exr_codec = "ZIP"
+
+
+def render_passes(scene: bpy.types.Scene) -> tuple[dict, float]:
+    """Render `scene` once; return its passes {name: (H, W, C) float32} and the render time in seconds.
+
+    'index' holds, per pixel, the position of the object in `describe(scene).objects`, -1 for none.
+    """
+    objects = described_objects(scene)
+    for k, obj in enumerate(objects, start=1):
+        obj.pass_index = k
+    with tempfile.TemporaryDirectory(prefix="il-render-") as tmp:
+        path = Path(tmp) / "passes.exr"
+        scene.render.filepath = str(path)
+        start = time.perf_counter()
+        bpy.ops.render.render(write_still=True, scene=scene.name)
+        seconds = time.perf_counter() - start
+        layers = exr.read_passes(path)
+    passes = {name: layers[name] for name in PASSES}
+    passes["index"] = passes.pop("IndexOB")[..., 0].round().astype(int) - 1
+    rgba = passes.pop("Combined")
+    if scene.illumination_lab.saturation == "NORMALIZE":
+        rgba = model.normalize_image(rgba)
+    passes["rgba"] = rgba
+    return passes, seconds

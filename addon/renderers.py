@@ -1,0 +1,59 @@
+"""The render paths by name, each turning a scene description into an RGBA float image and a record.
+
+`reference` is pure numpy; the Blender paths import bpy only when they run, so this module (and the
+sample scripts) work without bpy for the reference alone.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..core import reference
+from ..core.scene import Scene
+
+
+@dataclass
+class Result:
+    rgba: np.ndarray  # (H, W, 4) float32, linear, row 0 at the top
+    scene: Scene  # what was rendered; for Blender paths, read back from the built scene
+    seconds: dict[str, float]  # "build" and "render"
+    settings: dict = field(default_factory=dict)  # engine and every setting that shaped the image
+    passes: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+def render_reference(desc: Scene) -> Result:
+    start = time.perf_counter()
+    rgba = reference.render(desc)
+    return Result(rgba, desc, {"build": 0.0, "render": time.perf_counter() - start}, {"engine": "numpy reference"})
+
+
+def render_nodes(desc: Scene) -> Result:
+    """The slide node groups rendered by Cycles on the emission path (addon.render)."""
+    import bpy
+
+    from . import build, describe, render
+
+    start = time.perf_counter()
+    scene = build.lab_scene()
+    build.build_scene(desc, scene)
+    render.configure_emission_path(scene)
+    built = time.perf_counter() - start
+    passes, seconds = render.render_passes(scene)
+    c = scene.cycles
+    settings = {
+        "engine": "CYCLES",
+        "device": c.device,
+        "samples": c.samples,
+        "max_bounces": c.max_bounces,
+        "pixel_filter": c.pixel_filter_type,
+        "filter_width": c.filter_width,
+        "denoising": c.use_denoising,
+        "blender": bpy.app.version_string,
+    }
+    return Result(passes.pop("rgba"), describe.describe(scene), {"build": built, "render": seconds}, settings, passes)
+
+
+RENDERERS = {"nodes": render_nodes, "reference": render_reference}

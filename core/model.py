@@ -1,0 +1,117 @@
+"""The slides' local illumination model (S2-S12) in numpy, float64, vectorised over shading points.
+
+This is the reference the node groups are checked against. Each edge case is decided once here and
+the node groups follow the same rule (docs/conventions.md has the table and the reasons):
+
+- A zero vector normalises to zero (as Blender's Normalize node does): a zero normal, or a light
+  exactly at the surface point (d = 0), gives N.L = 0, so no diffuse and no highlight.
+- N.L <= 0: no diffuse and no highlight (the light is behind the surface, S4).
+- R.V is clamped to [0, 1] before the power; pow(0, 0) = 1, so n = 0 lights the whole lit side.
+- f_at = 1 / max(c1 + c2 d + c3 d^2, 1): equal to min(1/q, 1) for q > 0, and 1 (the limit) for q = 0,
+  so it never divides by zero. Directional lights have f_at = 1.
+- Spot (Warn, S12): (-L.D)^p where -L.D > cos(gamma), 0 elsewhere.
+- Fog (S8): t = clamp((Z - Z_A) / max(Z_B - Z_A, FOG_EPS), 0, 1), S = clamp(S_A + t (S_B - S_A), 0, 1),
+  I' = I + S (I_B - I). Z_A >= Z_B is a step from S_A to S_B at Z_A.
+- Saturation "clamp" truncates each channel to [0, 1] after fog, at the device (S11).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .scene import Fog, Light, Material, Options
+
+FOG_EPS = 1.0e-6  # smallest fog ramp Z_B - Z_A; shorter ramps become a step at Z_A
+
+
+def normalize(v: np.ndarray) -> np.ndarray:
+    """Unit vectors along the last axis; zero vectors stay zero."""
+    length = np.linalg.norm(v, axis=-1, keepdims=True)
+    return np.divide(v, length, out=np.zeros(np.broadcast_shapes(v.shape, length.shape)), where=length > 0)
+
+
+def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.sum(a * b, axis=-1, keepdims=True)
+
+
+def attenuation(d: np.ndarray, c1: float, c2: float, c3: float) -> np.ndarray:
+    """S7: f_at = min(1 / (c1 + c2 d + c3 d^2), 1), written so that q = 0 gives 1."""
+    return 1.0 / np.maximum(c1 + c2 * d + c3 * d * d, 1.0)
+
+
+def light_vector(light: Light, P: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+    """Unit L from each point towards the light, and the distance d (None for a directional light)."""
+    if light.type == "directional":
+        L = normalize(-np.asarray(light.direction, float))
+        return np.broadcast_to(L, P.shape), None
+    to_light = np.asarray(light.location, float) - P
+    return normalize(to_light), np.linalg.norm(to_light, axis=-1, keepdims=True)
+
+
+def spot_factor(light: Light, L: np.ndarray) -> np.ndarray:
+    """S12 (Warn): (-L.D)^p inside the cone of half-angle gamma around D, 0 outside."""
+    cos_angle = dot(-L, normalize(np.asarray(light.direction, float)))
+    inside = cos_angle > np.cos(light.spot_angle)
+    return np.where(inside, np.power(np.maximum(cos_angle, 0.0), light.spot_exponent), 0.0)
+
+
+def phong_terms(N, L, V, Kd, Ks, n: float, diffuse: bool, specular: bool) -> np.ndarray:
+    """k_d O_d (N.L) + k_s O_s (R.V)^n for one unit-intensity light (S4-S6, S9)."""
+    NL = dot(N, L)
+    out = np.zeros(np.broadcast_shapes((*NL.shape[:-1], 3), np.shape(Kd)))
+    if diffuse:
+        out = out + Kd * np.maximum(NL, 0.0)
+    if specular:
+        R = 2.0 * N * NL - L  # S6
+        RV = np.clip(dot(R, V), 0.0, 1.0)
+        out = out + Ks * np.power(RV, n) * (NL > 0.0)
+    return out
+
+
+def light_contribution(light: Light, P, N, V, m: Material, options: Options) -> np.ndarray:
+    """f_at I_L (k_d O_d (N.L) + k_s O_s (R.V)^n) for one light, spot factor included (S7, S10, S12)."""
+    L, d = light_vector(light, P)
+    c = phong_terms(N, L, V, np.multiply(m.kd, m.Od), np.multiply(m.ks, m.Os), m.n, options.diffuse, options.specular)
+    if light.type == "spot":
+        c = c * spot_factor(light, L)
+    if d is not None and options.attenuation:
+        c = c * attenuation(d, light.c1, light.c2, light.c3)
+    return c * np.asarray(light.color, float)
+
+
+def fog_amount(Z: np.ndarray, fog: Fog) -> np.ndarray:
+    """S8: the fog amount S at view depth Z."""
+    t = np.clip((Z - fog.z_a) / max(fog.z_b - fog.z_a, FOG_EPS), 0.0, 1.0)
+    return np.clip(fog.s_a + t * (fog.s_b - fog.s_a), 0.0, 1.0)
+
+
+def shade(P, N, V, Z, m: Material, lights: list[Light], ambient, fog: Fog, options: Options) -> np.ndarray:
+    """The full local model S2-S11 at points P (..., 3) with normals N, view vectors V and depths Z (..., 1)."""
+    N, V = normalize(np.asarray(N, float)), normalize(np.asarray(V, float))
+    P = np.asarray(P, float)
+    intensity = np.zeros((*P.shape[:-1], 3))
+    if options.intrinsic:
+        intensity = intensity + m.ki
+    if options.ambient:
+        intensity = intensity + np.multiply(ambient, np.multiply(m.ka, m.Od))
+    for light in lights:
+        intensity = intensity + light_contribution(light, P, N, V, m, options)
+    if fog.enabled:
+        S = fog_amount(np.asarray(Z, float), fog)
+        intensity = intensity + S * (np.asarray(fog.color, float) - intensity)
+    if options.saturation == "clamp":
+        intensity = np.clip(intensity, 0.0, 1.0)
+    return intensity
+
+
+def normalize_image(rgba: np.ndarray) -> np.ndarray:
+    """S11, the second remedy: divide the whole image's colour by its largest value, so the maximum is 1.
+
+    Only covered pixels (alpha > 0) count; an image whose maximum is not positive is returned unchanged.
+    """
+    out = np.array(rgba, dtype=np.float32, copy=True)
+    covered = out[..., 3] > 0
+    peak = float(out[..., :3][covered].max()) if covered.any() else 0.0
+    if peak > 0.0:
+        out[..., :3] /= peak
+    return out

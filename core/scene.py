@@ -1,0 +1,285 @@
+"""The scene description: everything a render shows, as plain data (no bpy).
+
+One format serves the presets, the Blender scene builder, the JSON written beside every render and
+the reference renderer. `Scene.from_dict` is the single gate every entry point passes through: bad
+input raises `SceneError` naming the parameter, the value and what is allowed.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+from . import params as P
+
+
+class SceneError(ValueError):
+    """A scene description that cannot be rendered; the message says which value and why."""
+
+
+Vec3 = tuple[float, float, float]
+
+# What a render adds beside the scene in its JSON record; accepted (and ignored) when read back.
+RECORD_KEYS = {"preset", "renderer", "render_seconds", "render", "blender", "image"}
+
+
+@dataclass
+class Camera:
+    """Blender's convention: `matrix_world` row-major, the camera looks along its local -Z."""
+
+    matrix_world: tuple[tuple[float, ...], ...]
+    type: str = "PERSP"
+    fov_x: float = 2.0 * math.atan(0.4)
+    ortho_scale: float = 8.0
+    resolution: tuple[int, int] = (512, 256)
+    clip_start: float = 0.1
+
+
+@dataclass
+class Material:
+    ka: float = P.MATERIAL["ka"].default
+    kd: float = P.MATERIAL["kd"].default
+    ks: float = P.MATERIAL["ks"].default
+    n: float = P.MATERIAL["n"].default
+    Od: Vec3 = P.MATERIAL["Od"].default
+    Os: Vec3 = P.MATERIAL["Os"].default
+    ki: float = P.MATERIAL["ki"].default
+
+
+@dataclass
+class Object:
+    name: str
+    material: str
+    shape: str = "sphere"
+    center: Vec3 = (0.0, 0.0, 0.0)
+    radius: float = 1.0
+    segments: int = 256  # tessellation of the Blender mesh; the reference is analytic
+    rings: int = 128
+
+
+@dataclass
+class Light:
+    name: str
+    type: str = "point"
+    location: Vec3 = (0.0, 0.0, 0.0)
+    direction: Vec3 = (0.0, 0.0, -1.0)  # where a directional or spot light points
+    color: Vec3 = (1.0, 1.0, 1.0)  # I_L per channel
+    c1: float = P.LIGHT["c1"].default
+    c2: float = P.LIGHT["c2"].default
+    c3: float = P.LIGHT["c3"].default
+    spot_angle: float = P.SPOT_ANGLE.default
+    spot_exponent: float = P.LIGHT["spot_exponent"].default
+
+
+@dataclass
+class Fog:
+    enabled: bool = False
+    z_a: float = P.SCENE["z_a"].default
+    z_b: float = P.SCENE["z_b"].default
+    s_a: float = P.SCENE["s_a"].default
+    s_b: float = P.SCENE["s_b"].default
+    color: Vec3 = P.SCENE["fog_color"].default
+
+
+@dataclass
+class Options:
+    intrinsic: bool = False
+    ambient: bool = True
+    diffuse: bool = True
+    specular: bool = True
+    attenuation: bool = False
+    saturation: str = "clamp"
+
+
+@dataclass
+class Scene:
+    camera: Camera
+    objects: list[Object] = field(default_factory=list)
+    materials: dict[str, Material] = field(default_factory=dict)
+    lights: list[Light] = field(default_factory=list)
+    ambient: Vec3 = P.SCENE["ambient"].default
+    fog: Fog = field(default_factory=Fog)
+    options: Options = field(default_factory=Options)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: object) -> Scene:
+        """Validate `data` (parsed JSON) and build the scene; raises SceneError."""
+        d = _mapping(data, "scene")
+        _known(d, {"camera", "objects", "materials", "lights", "ambient", "fog", "options", *RECORD_KEYS}, "scene")
+        materials = {
+            str(name): _material(m, f"materials[{name!r}]")
+            for name, m in _mapping(d.get("materials", {}), "materials").items()
+        }
+        objects = [_object(o, f"objects[{i}]", materials) for i, o in enumerate(_list(d.get("objects", []), "objects"))]
+        names = [o.name for o in objects]
+        if len(set(names)) != len(names):
+            raise SceneError(f"objects: names must be unique, got {names}")
+        lights = [_light(li, f"lights[{i}]") for i, li in enumerate(_list(d.get("lights", []), "lights"))]
+        return cls(
+            camera=_camera(d.get("camera"), "camera"),
+            objects=objects,
+            materials=materials,
+            lights=lights,
+            ambient=_vec(d.get("ambient", P.SCENE["ambient"].default), "ambient", P.SCENE["ambient"]),
+            fog=_fog(d.get("fog", {}), "fog"),
+            options=_options(d.get("options", {}), "options"),
+        )
+
+
+# -- validation helpers: each names the offending path, value and allowed range -------------------
+
+
+def _mapping(v: object, where: str) -> dict:
+    if not isinstance(v, dict):
+        raise SceneError(f"{where}: expected an object (mapping), got {_show(v)}")
+    return v
+
+
+def _list(v: object, where: str) -> list:
+    if not isinstance(v, list | tuple):
+        raise SceneError(f"{where}: expected a list, got {_show(v)}")
+    return list(v)
+
+
+def _known(d: dict, allowed: set[str], where: str) -> None:
+    unknown = sorted(set(d) - allowed)
+    if unknown:
+        raise SceneError(f"{where}: unknown key(s) {unknown}; allowed: {sorted(allowed)}")
+
+
+def _show(v: object) -> str:
+    text = repr(v)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _num(v: object, where: str, lo: float = -math.inf, hi: float = math.inf) -> float:
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        raise SceneError(f"{where}: expected a number, got {_show(v)}")
+    x = float(v)
+    if not math.isfinite(x) or not lo <= x <= hi:
+        raise SceneError(f"{where} = {_show(v)} is out of range; allowed [{lo:g}, {hi:g}]")
+    return x
+
+
+def _int(v: object, where: str, lo: int, hi: int) -> int:
+    if isinstance(v, bool) or not isinstance(v, int):
+        raise SceneError(f"{where}: expected an integer, got {_show(v)}")
+    if not lo <= v <= hi:
+        raise SceneError(f"{where} = {v} is out of range; allowed [{lo}, {hi}]")
+    return v
+
+
+def _bool(v: object, where: str) -> bool:
+    if not isinstance(v, bool):
+        raise SceneError(f"{where}: expected true or false, got {_show(v)}")
+    return v
+
+
+def _choice(v: object, where: str, choices: tuple[str, ...]) -> str:
+    if v not in choices:
+        raise SceneError(f"{where} = {_show(v)} is not one of {list(choices)}")
+    return v
+
+
+def _vec(v: object, where: str, param: P.Param | None = None, n: int = 3) -> tuple[float, ...]:
+    items = _list(v, where)
+    if len(items) != n:
+        raise SceneError(f"{where}: expected {n} numbers, got {_show(v)}")
+    lo, hi = (param.min, param.max) if param else (-1.0e6, 1.0e6)
+    return tuple(_num(x, f"{where}[{i}]", lo, hi) for i, x in enumerate(items))
+
+
+def _param(d: dict, table: dict[str, P.Param], key: str, where: str):
+    p = table[key]
+    v = d.get(key, p.default)
+    return _vec(v, f"{where}.{key}", p) if p.size > 1 else _num(v, f"{where}.{key}", p.min, p.max)
+
+
+def _material(v: object, where: str) -> Material:
+    d = _mapping(v, where)
+    _known(d, set(P.MATERIAL), where)
+    return Material(**{k: _param(d, P.MATERIAL, k, where) for k in P.MATERIAL})
+
+
+def _object(v: object, where: str, materials: dict[str, Material]) -> Object:
+    d = _mapping(v, where)
+    _known(d, {"name", "material", "shape", "center", "radius", "segments", "rings"}, where)
+    name = d.get("name")
+    if not isinstance(name, str) or not name or len(name) > 60:
+        raise SceneError(f"{where}.name: expected a non-empty string of at most 60 characters, got {_show(name)}")
+    material = d.get("material")
+    if material not in materials:
+        raise SceneError(f"{where}.material = {_show(material)} names no entry of materials {sorted(materials)}")
+    return Object(
+        name=name,
+        material=material,
+        shape=_choice(d.get("shape", "sphere"), f"{where}.shape", P.SHAPES),
+        center=_vec(d.get("center", (0, 0, 0)), f"{where}.center"),
+        radius=_num(d.get("radius", 1.0), f"{where}.radius", 1.0e-4, 1.0e4),
+        segments=_int(d.get("segments", 256), f"{where}.segments", 3, 4096),
+        rings=_int(d.get("rings", 128), f"{where}.rings", 2, 2048),
+    )
+
+
+def _light(v: object, where: str) -> Light:
+    d = _mapping(v, where)
+    keys = {"name", "type", "location", "direction", "color", "spot_angle", *P.LIGHT}
+    _known(d, keys, where)
+    name = d.get("name")
+    if not isinstance(name, str) or not name or len(name) > 60:
+        raise SceneError(f"{where}.name: expected a non-empty string of at most 60 characters, got {_show(name)}")
+    direction = _vec(d.get("direction", (0, 0, -1)), f"{where}.direction")
+    if math.hypot(*direction) < 1e-9:
+        raise SceneError(f"{where}.direction = {list(direction)} has zero length; a direction needs a length > 0")
+    return Light(
+        name=name,
+        type=_choice(d.get("type", "point"), f"{where}.type", P.LIGHT_TYPES),
+        location=_vec(d.get("location", (0, 0, 0)), f"{where}.location"),
+        direction=direction,
+        color=_vec(d.get("color", (1, 1, 1)), f"{where}.color", P.LIGHT_INTENSITY),
+        spot_angle=_num(
+            d.get("spot_angle", P.SPOT_ANGLE.default), f"{where}.spot_angle", P.SPOT_ANGLE.min, P.SPOT_ANGLE.max
+        ),
+        **{k: _param(d, P.LIGHT, k, where) for k in P.LIGHT},
+    )
+
+
+def _camera(v: object, where: str) -> Camera:
+    d = _mapping(v, where)
+    _known(d, {"matrix_world", "type", "fov_x", "ortho_scale", "resolution", "clip_start"}, where)
+    rows = _list(d.get("matrix_world"), f"{where}.matrix_world")
+    if len(rows) != 4:
+        raise SceneError(f"{where}.matrix_world: expected 4 rows, got {len(rows)}")
+    matrix = tuple(_vec(r, f"{where}.matrix_world[{i}]", n=4) for i, r in enumerate(rows))
+    res = _list(d.get("resolution", (512, 256)), f"{where}.resolution")
+    if len(res) != 2:
+        raise SceneError(f"{where}.resolution: expected [width, height], got {_show(res)}")
+    return Camera(
+        matrix_world=matrix,
+        type=_choice(d.get("type", "PERSP"), f"{where}.type", ("PERSP", "ORTHO")),
+        fov_x=_num(d.get("fov_x", Camera.fov_x), f"{where}.fov_x", 1e-3, math.pi - 1e-3),
+        ortho_scale=_num(d.get("ortho_scale", 8.0), f"{where}.ortho_scale", 1e-3, 1e6),
+        resolution=(_int(res[0], f"{where}.resolution[0]", 1, 8192), _int(res[1], f"{where}.resolution[1]", 1, 8192)),
+        clip_start=_num(d.get("clip_start", 0.1), f"{where}.clip_start", 1e-6, 1e3),
+    )
+
+
+def _fog(v: object, where: str) -> Fog:
+    d = _mapping(v, where)
+    _known(d, {"enabled", "z_a", "z_b", "s_a", "s_b", "color"}, where)
+    table = {"z_a": P.SCENE["z_a"], "z_b": P.SCENE["z_b"], "s_a": P.SCENE["s_a"], "s_b": P.SCENE["s_b"]}
+    return Fog(
+        enabled=_bool(d.get("enabled", False), f"{where}.enabled"),
+        color=_vec(d.get("color", P.SCENE["fog_color"].default), f"{where}.color", P.SCENE["fog_color"]),
+        **{k: _param(d, table, k, where) for k in table},
+    )
+
+
+def _options(v: object, where: str) -> Options:
+    d = _mapping(v, where)
+    _known(d, {*P.TERMS, "saturation"}, where)
+    terms = {t: _bool(d.get(t, getattr(Options, t)), f"{where}.{t}") for t in P.TERMS}
+    return Options(saturation=_choice(d.get("saturation", "clamp"), f"{where}.saturation", P.SATURATION), **terms)

@@ -1,0 +1,85 @@
+"""The slides' local model (S2-S12) written as node arithmetic, for any node tree.
+
+Each function takes operands that are sockets or Python constants and returns the result; constants
+fold (nodes/graph.py), so a term switched off by a constant emits no nodes. The conventions are those
+of core/model.py, rule for rule: zero vectors normalise to zero, R.V is clamped to [0, 1] before the
+power, no highlight where N.L <= 0, f_at = 1 / max(q, 1), fog ramps over max(Z_B - Z_A, FOG_EPS).
+"""
+
+from __future__ import annotations
+
+from ..core.model import FOG_EPS
+from .graph import ZERO, Graph, Value, is_constant
+
+
+def phong_terms(g: Graph, N, L, V, Kd, Ks, n, diffuse: Value = 1.0, specular: Value = 1.0):
+    """k_d O_d max(N.L, 0) + k_s O_s (R.V)^n [N.L > 0] for a unit light (S4-S6, S9)."""
+    NL = g.vec("DOT_PRODUCT", N, L, label="N·L")
+    out = ZERO
+    if not (is_constant(diffuse, 0.0) or is_constant(Kd, ZERO)):
+        lambert = g.mul(g.math("MAXIMUM", NL, 0.0, label="max(N·L, 0)"), diffuse, label="diffuse on")
+        out = g.scale(Kd, lambert, label="k_d O_d (N·L)")
+    if not (is_constant(specular, 0.0) or is_constant(Ks, ZERO)):
+        R = g.vec("SUBTRACT", g.scale(N, g.mul(NL, 2.0), label="2N(N·L)"), L, label="R = 2N(N·L) − L")
+        RV = g.math("MAXIMUM", g.vec("DOT_PRODUCT", R, V, label="R·V"), 0.0, clamp=True, label="R·V in [0, 1]")
+        lit = g.math("GREATER_THAN", NL, 0.0, label="N·L > 0")
+        highlight = g.mul(
+            g.mul(g.math("POWER", RV, n, label="(R·V)^n"), lit, label="lit side"), specular, label="specular on"
+        )
+        out = g.vadd(out, g.scale(Ks, highlight, label="k_s O_s (R·V)^n"), label="diffuse + specular")
+    return out
+
+
+def attenuation(g: Graph, d, c1, c2, c3, enabled: Value = 1.0):
+    """S7: f_at = min(1/(c1 + c2 d + c3 d^2), 1) as 1 / max(q, 1); enabled = 0 gives f_at = 1."""
+    q = g.math("MULTIPLY_ADD", d, g.math("MULTIPLY_ADD", d, c3, c2, label="c2 + c3 d"), c1, label="c1 + c2 d + c3 d²")
+    return g.math("DIVIDE", 1.0, g.math("MAXIMUM", g.mul(q, enabled, label="attenuation on"), 1.0), label="f_at")
+
+
+def light_axis(g: Graph, rotation):
+    """The light's pointing direction D: its local -Z rotated by its world XYZ Euler rotation."""
+    node = g.node("ShaderNodeVectorRotate", "D (light −Z)", rotation_type="EULER_XYZ")
+    g.feed(node.inputs["Vector"], (0.0, 0.0, -1.0))
+    g.feed(node.inputs["Rotation"], rotation)
+    return node.outputs["Vector"]
+
+
+def spot_factor(g: Graph, L, D, spot_size, exponent):
+    """S12, Warn: (-L.D)^p inside the cone of half-angle gamma = spot_size / 2, else 0."""
+    cos_angle = g.mul(g.vec("DOT_PRODUCT", L, D), -1.0, label="−L·D")
+    cos_gamma = g.math("COSINE", g.mul(spot_size, 0.5, label="γ = size / 2"), label="cos γ")
+    inside = g.math("GREATER_THAN", cos_angle, cos_gamma, label="inside cone")
+    return g.mul(g.math("POWER", g.math("MAXIMUM", cos_angle, 0.0), exponent, label="(−L·D)^p"), inside, label="spot")
+
+
+def light(g: Graph, kind: str, P, N, V, Kd, Ks, n, terms: dict[str, Value], src: dict[str, Value]):
+    """One light's f_at I_L (k_d O_d (N.L) + k_s O_s (R.V)^n) (S7, S10, S12). `src` holds its sockets."""
+    if kind == "directional":
+        L = g.vec("NORMALIZE", g.scale(light_axis(g, src["rotation"]), -1.0), label="L = −D")
+        factor = 1.0
+    else:
+        to_light = g.vec("SUBTRACT", src["position"], P, label="light − P")
+        L = g.vec("NORMALIZE", to_light, label="L")
+        factor = attenuation(
+            g, g.vec("LENGTH", to_light, label="d"), src["c1"], src["c2"], src["c3"], terms["attenuation"]
+        )
+        if kind == "spot":
+            D = light_axis(g, src["rotation"])
+            factor = g.mul(factor, spot_factor(g, L, D, src["spot_size"], src["spot_exponent"]))
+    shade = phong_terms(g, N, L, V, Kd, Ks, n, terms["diffuse"], terms["specular"])
+    strength = g.mul(src["power"], factor, label="power × f_at")
+    return g.vmul(shade, g.scale(src["color"], strength, label="I_L f_at"), label="light")
+
+
+def fog(g: Graph, intensity, Z, z_a, z_b, s_a, s_b, color, enabled: Value = 1.0):
+    """S8: I' = (1 - S) I + S I_B, S ramping from S_A at Z_A to S_B at Z_B, clamped to [0, 1]."""
+    ramp = g.math("MAXIMUM", g.math("SUBTRACT", z_b, z_a), FOG_EPS, label="max(Z_B − Z_A, ε)")
+    t = g.math("DIVIDE", g.math("SUBTRACT", Z, z_a, label="Z − Z_A"), ramp, clamp=True, label="t")
+    S = g.math("MULTIPLY_ADD", t, g.math("SUBTRACT", s_b, s_a), s_a, clamp=True, label="S")
+    return g.mix(g.mul(S, enabled, label="fog on"), intensity, color, label="(1 − S) I + S I_B")
+
+
+def clamp01(g: Graph, color, enabled: Value = 1.0):
+    """S11, the first remedy: truncate each channel to [0, 1]; enabled = 0 passes the colour through."""
+    clamped = g.vec("MINIMUM", g.vec("MAXIMUM", color, ZERO), (1.0, 1.0, 1.0), label="clamp [0, 1]")
+    return g.mix(enabled, color, clamped, label="saturation")

@@ -1,0 +1,56 @@
+"""Slide materials: the IL Local Model group node, holding the coefficients, feeding an Emission shader."""
+
+from __future__ import annotations
+
+import bpy
+
+from ..core import params as P
+from ..core.scene import Material
+from .graph import Graph, arrange
+
+MODEL_NODE = "Illumination Model"  # the group node whose inputs are the material's parameters
+
+
+def make_material(name: str, m: Material, model: bpy.types.NodeTree) -> bpy.types.Material:
+    """A material whose surface is Emission(I') of the local model, so Cycles and EEVEE show the same."""
+    mat = bpy.data.materials.new(name)
+    if mat.node_tree is None:  # Blender < 5.0 creates the tree only on request
+        mat.use_nodes = True
+    mat.cycles.emission_sampling = "NONE"  # the emission is the shading result, not a light source
+    tree = mat.node_tree
+    tree.nodes.clear()
+    g = Graph(tree)
+    group = g.group(model, "Illumination Model")
+    group.name = MODEL_NODE
+    write_material(mat, m)
+    emission = g.node("ShaderNodeEmission", "Emission")
+    g.feed(emission.inputs["Color"], group.outputs["Color"])
+    g.feed(emission.inputs["Strength"], 1.0)
+    output = g.node("ShaderNodeOutputMaterial", "Output")
+    g.feed(output.inputs["Surface"], emission.outputs["Emission"])
+    arrange(tree)
+    return mat
+
+
+def model_node(mat: bpy.types.Material | None) -> bpy.types.Node | None:
+    """The material's model group node, or None for a material that is not a slide material."""
+    if mat is None or mat.node_tree is None:
+        return None
+    node = mat.node_tree.nodes.get(MODEL_NODE)
+    return node if node is not None and node.type == "GROUP" else None
+
+
+def write_material(mat: bpy.types.Material, m: Material) -> None:
+    node = model_node(mat)
+    for key, p in P.MATERIAL.items():
+        value = getattr(m, key)
+        node.inputs[p.label].default_value = (*value, 1.0) if p.size > 1 else value
+
+
+def read_material(mat: bpy.types.Material) -> Material:
+    node = model_node(mat)
+    values = {}
+    for key, p in P.MATERIAL.items():
+        v = node.inputs[p.label].default_value
+        values[key] = tuple(float(x) for x in v[:3]) if p.size > 1 else float(v)
+    return Material(**values)

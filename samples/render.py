@@ -1,0 +1,111 @@
+"""Render a slide scene headless to float EXR, with a JSON record beside it.
+
+    python samples/render.py --preset phong-n --renderer nodes --size 512 256 --out out/phong-n.exr
+    blender --background --python samples/render.py -- --preset phong-n --out out/phong-n.exr
+    python samples/render.py --list
+
+FILE.json holds the complete scene description (camera, objects, materials, lights, settings), enough
+to recompute the image, plus the renderer's settings and times. Bad arguments: one line on stderr,
+exit code 2, nothing written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import lab
+
+RENDERERS = ("nodes", "reference")
+BLENDER_RENDERERS = {"nodes"}
+
+
+class Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2, as every entry point does
+        self.exit(2, f"render.py: error: {message}\n")
+
+
+def arguments(argv: list[str]) -> argparse.Namespace:
+    parser = Parser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--preset", help="slide scene to render (see --list)")
+    parser.add_argument("--scene", type=Path, help="render a scene description JSON instead of a preset")
+    parser.add_argument("--renderer", default="nodes", choices=RENDERERS, help="render path (default: nodes)")
+    parser.add_argument("--size", nargs=2, type=int, metavar=("W", "H"), help="resolution (default: the preset's)")
+    parser.add_argument("--out", type=Path, help="output image, .exr")
+    parser.add_argument("--list", action="store_true", help="print the presets and exit")
+    args = parser.parse_args(argv)
+    if args.list:
+        return args
+    if (args.preset is None) == (args.scene is None):
+        parser.error("give exactly one of --preset NAME or --scene FILE.json")
+    if args.size is not None and not all(1 <= v <= 8192 for v in args.size):
+        parser.error(f"--size {args.size[0]} {args.size[1]}: width and height must be in [1, 8192]")
+    if args.out is None or args.out.suffix.lower() != ".exr":
+        parser.error(f"--out {args.out}: give an output path ending in .exr")
+    folder = args.out.resolve().parent
+    if not folder.is_dir() or not os.access(folder, os.W_OK):
+        parser.error(f"--out {args.out}: folder {folder} does not exist or is not writable")
+    return args
+
+
+def scene_from_args(args):
+    """The scene description to render, or a one-line error (exit 2)."""
+    from illumination_lab.core import presets
+    from illumination_lab.core.scene import Scene, SceneError
+
+    if args.preset is not None:
+        try:
+            preset = presets.get(args.preset)
+        except KeyError as err:
+            Parser().error(err.args[0])
+        return preset.scene(tuple(args.size) if args.size else presets.DEFAULT_RESOLUTION)
+    try:
+        desc = Scene.from_dict(json.loads(args.scene.read_bytes().decode("utf-8")))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, SceneError) as err:
+        Parser().error(f"--scene {args.scene}: {err}")
+    if args.size:
+        desc.camera.resolution = tuple(args.size)
+    return desc
+
+
+def main(argv: list[str]) -> int:
+    args = arguments(argv)
+    pkg = lab.load()
+    if args.list:
+        from illumination_lab.core.presets import PRESETS
+
+        for p in PRESETS.values():
+            print(f"{p.name:12s} {p.slide:3s} {p.title}: {p.summary}")
+        return 0
+    desc = scene_from_args(args)
+    if args.renderer in BLENDER_RENDERERS:
+        import bpy
+
+        bpy.ops.wm.read_factory_settings(use_empty=True)
+        pkg.register()
+    from illumination_lab.addon.renderers import RENDERERS as PATHS
+    from illumination_lab.core import exr
+
+    result = PATHS[args.renderer](desc)
+    record = {
+        **result.scene.to_dict(),
+        "preset": args.preset,
+        "renderer": args.renderer,
+        "render_seconds": result.seconds["render"],
+        "render": {**result.settings, "build_seconds": result.seconds["build"]},
+        "image": args.out.name,
+    }
+    exr.write(args.out, result.rgba)
+    json_path = args.out.with_suffix(".json")
+    exr.replace_atomically(json_path, lambda tmp: tmp.write_text(json.dumps(record, indent=1)))
+    print(f"{args.renderer} {args.preset or args.scene}: {result.seconds['render']:.3f} s -> {args.out} (+ .json)")
+    return 0
+
+
+if __name__ == "__main__":
+    argv = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else sys.argv[1:]
+    sys.exit(main(argv))
