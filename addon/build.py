@@ -31,8 +31,9 @@ def built_collection(scene: bpy.types.Scene) -> bpy.types.Collection | None:
 
 def build_scene(desc: Scene, scene: bpy.types.Scene) -> bpy.types.Collection:
     """Make `scene` show `desc`: camera, lights, spheres and their slide materials, settings, black world."""
-    created: list[bpy.types.ID] = []
+    created: list[tuple[bpy.types.ID, str]] = []  # every new block and the name it should end up with
     old = built_collection(scene)
+    saved = _scene_state(scene)
     coll = _new(created, bpy.data.collections, COLLECTION)
     coll["il_built"] = True
     scene.collection.children.link(coll)
@@ -42,17 +43,44 @@ def build_scene(desc: Scene, scene: bpy.types.Scene) -> bpy.types.Collection:
         _build_into(desc, scene, coll, created)
     except BaseException:
         scene.collection.children.unlink(coll)
+        for block, _ in reversed(created):
+            _remove(block)
         if old is not None:
             scene.collection.children.link(old)
-        for block in reversed(created):
-            _remove(block)
+        _restore_scene_state(scene, saved)
         if old is not None:
             groups.model_group(scene)  # rebind the rig to the lights that are back
         raise
     if old is not None:
         remove_collection(old)
-    coll.name = COLLECTION
+    for block, name in created:  # the old blocks are gone: take their names
+        block.name = name
+    groups.lights_group(scene)  # its nodes are named after the lights
     return coll
+
+
+def _scene_state(scene) -> dict:
+    settings = getattr(scene, ATTRIBUTE)
+    r = scene.render
+    return {
+        "settings": {key: _copy(getattr(settings, key)) for key in settings.bl_rna.properties.keys() if key != "rna_type"},
+        "camera": scene.camera,
+        "world": scene.world,
+        "resolution": (r.resolution_x, r.resolution_y, r.resolution_percentage),
+    }
+
+
+def _copy(value):
+    return value if isinstance(value, bool | int | float | str) else tuple(value)
+
+
+def _restore_scene_state(scene, saved: dict) -> None:
+    settings = getattr(scene, ATTRIBUTE)
+    for key, value in saved["settings"].items():
+        setattr(settings, key, value)
+    scene.camera, scene.world = saved["camera"], saved["world"]
+    r = scene.render
+    r.resolution_x, r.resolution_y, r.resolution_percentage = saved["resolution"]
 
 
 def remove_collection(coll: bpy.types.Collection) -> None:
@@ -69,7 +97,7 @@ def remove_collection(coll: bpy.types.Collection) -> None:
 
 def _new(created: list, collection, name: str, *args):
     block = collection.new(name, *args)
-    created.append(block)
+    created.append((block, name))
     return block
 
 
@@ -98,14 +126,15 @@ def _build_into(desc: Scene, scene, coll, created) -> None:
     materials = {}
     for key, m in desc.materials.items():
         materials[key] = make_material(key, m, model)
-        created.append(materials[key])
+        created.append((materials[key], key))
     meshes = {}
     for index, ob in enumerate(desc.objects, start=1):
         shape = (ob.segments, ob.rings, ob.radius)
         if shape not in meshes:
-            meshes[shape] = mesh.uv_sphere(f"IL Sphere {ob.segments}x{ob.rings}", ob.segments, ob.rings, ob.radius)
+            name = f"IL Sphere {ob.segments}x{ob.rings}"
+            meshes[shape] = mesh.uv_sphere(name, ob.segments, ob.rings, ob.radius)
             meshes[shape].materials.append(None)  # one slot, filled per object: spheres share the mesh
-            created.append(meshes[shape])
+            created.append((meshes[shape], name))
         obj = _new(created, bpy.data.objects, ob.name, meshes[shape])
         coll.objects.link(obj)
         obj.location = ob.center

@@ -138,6 +138,10 @@ def lights_group(scene: bpy.types.Scene) -> bpy.types.NodeTree:
 
     tree = build_group(LIGHTS, build)
     tree["il_signature"] = lights_signature(scene)
+    for name in LIGHT_GROUPS.values():  # light types the scene no longer has
+        unused = bpy.data.node_groups.get(name)
+        if unused is not None and unused.users == 0:
+            bpy.data.node_groups.remove(unused)
     return tree
 
 

@@ -9,7 +9,7 @@ from ..core.scene import SceneError
 PRESET_ITEMS = [(p.name, f"{p.slide} {p.title}", p.summary) for p in presets.PRESETS.values()]
 
 
-class IL_OT_build_slide_scene(bpy.types.Operator):
+class ILLUMINATION_LAB_OT_build_slide_scene(bpy.types.Operator):
     """Build one of the lecture's example scenes: three spheres, camera, lights and slide materials"""
 
     bl_idname = "illumination_lab.build_slide_scene"
@@ -36,7 +36,7 @@ class IL_OT_build_slide_scene(bpy.types.Operator):
         return {"FINISHED"}
 
 
-CLASSES = (IL_OT_build_slide_scene,)
+CLASSES = (ILLUMINATION_LAB_OT_build_slide_scene,)
 
 
 def register():

@@ -1,0 +1,77 @@
+"""samples/render.py as a user runs it: files written, JSON complete, and bad input refused with exit 2."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from illumination_lab.core import exr, presets, reference
+from illumination_lab.core.scene import Scene
+from support import interior
+
+SCRIPT = Path(__file__).resolve().parents[1] / "samples" / "render.py"
+
+
+def run(*args, cwd=None):
+    return subprocess.run([sys.executable, str(SCRIPT), *map(str, args)], capture_output=True, text=True, cwd=cwd)
+
+
+def test_list_prints_every_preset():
+    out = run("--list")
+    assert out.returncode == 0
+    assert [line.split()[0] for line in out.stdout.splitlines()] == list(presets.PRESETS)
+
+
+def test_reference_render_is_recomputable_from_its_json(tmp_path):
+    out = run("--preset", "phong-n", "--renderer", "reference", "--size", 96, 48, "--out", tmp_path / "a.exr")
+    assert out.returncode == 0, out.stderr
+    record = json.loads((tmp_path / "a.json").read_text())
+    image = exr.read(tmp_path / "a.exr")
+    assert image.shape == (48, 96, 4)
+    np.testing.assert_array_equal(image, reference.render(Scene.from_dict(record)))
+
+
+def test_nodes_render_writes_exr_and_complete_json(tmp_path):
+    out = run("--preset", "rgb", "--size", 128, 64, "--out", tmp_path / "rgb.exr")
+    assert out.returncode == 0, out.stderr
+    record = json.loads((tmp_path / "rgb.json").read_text())
+    assert record["camera"]["type"] == "PERSP" and record["camera"]["resolution"] == [128, 64]
+    assert len(record["camera"]["matrix_world"]) == 4 and record["camera"]["fov_x"] == pytest.approx(2 * np.arctan(0.4))
+    assert {o["shape"] for o in record["objects"]} == {"sphere"} and len(record["objects"]) == 3
+    assert {"ka", "kd", "ks", "n", "Od", "Os", "ki"} <= set(record["materials"]["left"])
+    (light,) = record["lights"]
+    assert light["type"] == "point" and light["location"] == pytest.approx([2, -2, 2]) and light["color"] == pytest.approx([0.8] * 3)
+    assert record["ambient"] == pytest.approx([0.5] * 3) and record["fog"]["enabled"] is False
+    assert record["options"]["saturation"] == "clamp" and record["render_seconds"] > 0
+    assert record["render"]["samples"] == 1 and record["render"]["engine"] == "CYCLES"
+    # Anyone can recompute the image from the JSON alone: the analytic reference agrees.
+    image = exr.read(tmp_path / "rgb.exr")
+    expected = reference.render(Scene.from_dict(record))
+    inside = interior(image[..., 3] > 0) & interior(expected[..., 3] > 0)
+    assert np.abs(image[..., :3] - expected[..., :3])[inside].max() < 1e-3
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (("--preset", "glossy"), "unknown preset 'glossy'"),
+        (("--preset", "rgb", "--size", 0, 10), "width and height must be in [1, 8192]"),
+        (("--preset", "rgb", "--size", 10, 99999), "width and height must be in [1, 8192]"),
+        (("--preset", "rgb", "--renderer", "povray"), "invalid choice: 'povray'"),
+        (("--preset", "rgb", "--out", "x.png"), "ending in .exr"),
+        (("--preset", "rgb", "--out", "missing/x.exr"), "does not exist or is not writable"),
+        (("--scene", "bad.json"), "bad.json"),
+        ((), "give exactly one of --preset NAME or --scene FILE.json"),
+    ],
+)
+def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, args, message):
+    (tmp_path / "bad.json").write_text('{"camera": {"matrix_world": [[1, 0]]')
+    before = sorted(p.name for p in tmp_path.iterdir())
+    if "--out" not in args:
+        args = (*args, "--out", "x.exr")
+    out = run(*args, cwd=tmp_path)
+    assert out.returncode == 2
+    assert message in out.stderr and len(out.stderr.strip().splitlines()) == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == before

@@ -1,0 +1,137 @@
+"""The node groups rendered by Cycles against the numpy reference, and against values worked out by hand."""
+
+import numpy as np
+import pytest
+from illumination_lab.addon import build
+from illumination_lab.addon.renderers import render_nodes
+from illumination_lab.core import presets, reference
+from illumination_lab.core.scene import Camera, Light, Material, Object, Options, Scene
+from support import interior, max_error, node_and_references
+
+FOUNDATION = ("ambient", "diffuse-ka", "diffuse-kd", "phong-n", "phong-ks", "rgb")
+PASSES_BOUND = 1e-5  # node arithmetic (float32) vs the same formulas in float64 on the same points
+TESSELLATION_BOUND = 1e-3  # 256 x 128 segment spheres vs exact spheres, one pixel in from silhouettes
+
+
+@pytest.mark.parametrize("name", FOUNDATION)
+def test_nodes_match_reference_on_blender_passes(bpy, name):
+    result, on_passes, _, covered = node_and_references(presets.get(name).scene((256, 256)))
+    assert covered.sum() > 5000
+    assert np.isfinite(result.rgba).all()
+    assert max_error(result.rgba, on_passes, covered) <= PASSES_BOUND
+
+
+@pytest.mark.parametrize("name", FOUNDATION)
+def test_nodes_match_analytic_spheres_away_from_silhouettes(bpy, name):
+    result, _, analytic, covered = node_and_references(presets.get(name).scene((256, 256)))
+    inside = interior(covered) & interior(analytic[..., 3] > 0)
+    assert inside.sum() > 0.9 * covered.sum() - 4 * 256  # only the silhouette band is left out
+    assert max_error(result.rgba, analytic, inside) <= TESSELLATION_BOUND
+
+
+def test_t1_reads_ia_ka_on_every_covered_pixel(bpy):
+    result = render_nodes(presets.get("ambient").scene((256, 256)))
+    index = result.passes["index"]
+    for k, ob in enumerate(result.scene.objects):
+        ka = {"Left": 0.4, "Centre": 0.8, "Right": 0.6}[ob.name]  # T1 with I_a = 1
+        values = result.rgba[index == k, :3]
+        assert values.size > 3000
+        np.testing.assert_allclose(values, ka, atol=1e-6, rtol=0)
+
+
+# One unit sphere on the view axis, 10 away, odd resolution: the centre pixel's ray is the axis and hits
+# the vertex (0, -1, 0) where N = V = (0, -1, 0) and Z = 9. With the light at (2, -2, 2):
+# L = (2, -1, 2)/3, N.L = 1/3, R = (-2, -1, -2)/3, R.V = 1/3, d = 3 (SLIDES.md S4-S7 by hand).
+# Cycles' one sample sits 0.0005 px off the pixel centre (measured); a narrow field of view makes that
+# 3e-6 scene units, so the probe reads the hand value to float precision.
+CENTRE = (32, 32)
+PROBE_FOV = 2.0 * np.arctan(0.02)
+
+
+def probe_scene(terms: set[str], light: Light, material: Material, fog=None) -> Scene:
+    desc = Scene(
+        camera=Camera(matrix_world=presets.front_camera((65, 65)).matrix_world, fov_x=PROBE_FOV, resolution=(65, 65)),
+        objects=[Object(name="S", material="m")],
+        materials={"m": material},
+        lights=[light],
+        ambient=(0.5, 0.5, 0.5),
+        options=Options(**{t: t in terms for t in ("intrinsic", "ambient", "diffuse", "specular", "attenuation")},
+                        saturation="none"),
+    )
+    if fog is not None:
+        desc.fog = fog
+    return desc
+
+
+SLIDE_LIGHT = Light(name="L", location=(2.0, -2.0, 2.0), color=(0.9, 0.9, 0.9))
+MATERIAL = Material(ka=0.8, kd=0.6, ks=0.9, n=2.0, Od=(1.0, 0.5, 0.25), Os=(0.5, 1.0, 1.0), ki=0.3)
+HAND = {
+    "intrinsic": [0.3, 0.3, 0.3],  # S2: k_i
+    "ambient": [0.5 * 0.8 * c for c in (1.0, 0.5, 0.25)],  # S3: I_a k_a O_d
+    "diffuse": [0.9 * 0.6 * c / 3 for c in (1.0, 0.5, 0.25)],  # S4: I_L k_d O_d (N.L), N.L = 1/3
+    "specular": [0.9 * 0.9 * c / 9 for c in (0.5, 1.0, 1.0)],  # S5: I_L k_s O_s (R.V)^2, R.V = 1/3
+}
+
+
+@pytest.mark.parametrize("term", list(HAND))
+def test_each_term_alone_matches_the_hand_value(bpy, term):
+    result = render_nodes(probe_scene({term}, SLIDE_LIGHT, MATERIAL))
+    np.testing.assert_allclose(result.rgba[CENTRE][:3], HAND[term], atol=1e-5, rtol=0)
+
+
+@pytest.mark.parametrize(("c", "f_at"), [((0.5, 0.25, 0.125), 1 / 2.375), ((0.1, 0.1, 0.0), 1.0)])
+def test_attenuation_alone_matches_the_hand_value(bpy, c, f_at):
+    """S7 at d = 3: f_at = min(1/(c1 + 3 c2 + 9 c3), 1), scaling the diffuse term."""
+    light = Light(name="L", location=(2.0, -2.0, 2.0), color=(0.9, 0.9, 0.9), c1=c[0], c2=c[1], c3=c[2])
+    result = render_nodes(probe_scene({"diffuse", "attenuation"}, light, MATERIAL))
+    np.testing.assert_allclose(result.rgba[CENTRE][:3], np.array(HAND["diffuse"]) * f_at, atol=1e-5, rtol=0)
+
+
+def test_point_facing_the_light_gets_full_diffuse_and_highlight(bpy):
+    """A light on the view axis at (0, -3, 0): N.L = R.V = 1 at the centre pixel, d = 2."""
+    light = Light(name="L", location=(0.0, -3.0, 0.0), color=(0.9, 0.9, 0.9))
+    result = render_nodes(probe_scene({"diffuse", "specular"}, light, MATERIAL))
+    expected = 0.9 * (0.6 * np.array([1.0, 0.5, 0.25]) + 0.9 * np.array([0.5, 1.0, 1.0]))
+    np.testing.assert_allclose(result.rgba[CENTRE][:3], expected, atol=1e-5, rtol=0)
+
+
+def test_fog_alone_matches_the_hand_value(bpy):
+    """S8 at Z = 9 with Z_A = 5, Z_B = 13, S_A = 0.2, S_B = 0.6: S = 0.4, I' = 0.6 I + 0.4 I_B."""
+    from illumination_lab.core.scene import Fog
+
+    fog = Fog(enabled=True, z_a=5.0, z_b=13.0, s_a=0.2, s_b=0.6, color=(0.1, 0.2, 0.3))
+    result = render_nodes(probe_scene({"ambient"}, SLIDE_LIGHT, MATERIAL, fog))
+    expected = 0.6 * np.array(HAND["ambient"]) + 0.4 * np.array([0.1, 0.2, 0.3])
+    np.testing.assert_allclose(result.rgba[CENTRE][:3], expected, atol=1e-5, rtol=0)
+
+
+def test_moving_the_light_object_relights_the_spheres(bpy):
+    desc = presets.get("diffuse-kd").scene((128, 64))
+    before = render_nodes(desc)
+    light = bpy.data.objects["Light"]
+    light.location = (-2.0, -2.0, 2.0)  # mirrored: from the upper right to the upper left
+    after = render_nodes_in_place(bpy)
+    covered = before.rgba[..., 3] > 0
+    assert after.scene.lights[0].location == pytest.approx((-2.0, -2.0, 2.0))
+    # The image follows the light: it matches the reference for the new position, not the old one.
+    p = after.passes
+    moved = reference.shade_passes(after.scene, p["Position"].astype(float), p["Normal"].astype(float), p["index"])
+    assert max_error(after.rgba, moved, covered) <= PASSES_BOUND
+    assert max_error(after.rgba, before.rgba, covered) > 0.1
+    # The centre sphere is now lit from the left: its brightest pixel lies left of its middle, not right.
+    k = [o.name for o in after.scene.objects].index("Centre")
+    for result, side in ((before, 1), (after, -1)):
+        index = result.passes["index"]
+        cols = np.nonzero(index == k)[1]
+        brightest = np.unravel_index(np.where(index == k, result.rgba[..., 0], -1).argmax(), index.shape)[1]
+        assert side * (brightest - cols.mean()) > 3
+
+
+def render_nodes_in_place(bpy):
+    """Render the lab scene as it is now (after an edit), without rebuilding it."""
+    from illumination_lab.addon import describe, render
+    from illumination_lab.addon.renderers import Result
+
+    scene = build.lab_scene()
+    passes, seconds = render.render_passes(scene)
+    return Result(passes.pop("rgba"), describe.describe(scene), {"build": 0.0, "render": seconds}, {}, passes)
