@@ -63,7 +63,11 @@ def _scene_state(scene) -> dict:
     settings = getattr(scene, ATTRIBUTE)
     r = scene.render
     return {
-        "settings": {key: _copy(getattr(settings, key)) for key in settings.bl_rna.properties.keys() if key != "rna_type"},
+        "settings": {
+            p.identifier: _copy(getattr(settings, p.identifier))
+            for p in settings.bl_rna.properties
+            if p.identifier != "rna_type"
+        },
         "camera": scene.camera,
         "world": scene.world,
         "resolution": (r.resolution_x, r.resolution_y, r.resolution_percentage),

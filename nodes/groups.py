@@ -178,8 +178,10 @@ def model_group(scene: bpy.types.Scene) -> bpy.types.NodeTree:
         env = _scene_values(g, tree, scene)
 
         geometry = g.node("ShaderNodeNewGeometry", "Geometry")
-        N = g.vec("NORMALIZE", geometry.outputs["Normal"], label="N")
-        V = g.vec("NORMALIZE", geometry.outputs["Incoming"], label="V")
+        # The renderer hands over unit N and V (zero only on degenerate geometry, which the model then
+        # treats as N.L = 0). Normalising again would only add float32 rounding: it doubled the worst
+        # error of n = 40 highlights against the float64 reference.
+        N, V = geometry.outputs["Normal"], geometry.outputs["Incoming"]
         Kd = g.scale(m["Od"], m["kd"], label="k_d O_d")
         Ks = g.scale(m["Os"], m["ks"], label="k_s O_s")
         rig = g.group(lights, "Σ lights (S10)")

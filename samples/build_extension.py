@@ -24,8 +24,12 @@ def build(out: Path) -> Path:
     tool = [sys.executable, str(blender_ext())]
     subprocess.run([*tool, "validate", str(ROOT)], check=True, capture_output=True, text=True)
     out.mkdir(parents=True, exist_ok=True)
-    subprocess.run([*tool, "build", "--source-dir", str(ROOT), "--output-dir", str(out)], check=True,
-                   capture_output=True, text=True)
+    subprocess.run(
+        [*tool, "build", "--source-dir", str(ROOT), "--output-dir", str(out)],
+        check=True,
+        capture_output=True,
+        text=True,
+    )
     manifest = (ROOT / "blender_manifest.toml").read_text()
     fields = dict(line.split(" = ", 1) for line in manifest.splitlines() if line.startswith(("id =", "version =")))
     return out / f"{fields['id'].strip(chr(34))}-{fields['version'].strip(chr(34))}.zip"

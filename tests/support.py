@@ -1,21 +1,10 @@
 """Helpers the Blender tests share: node renders beside their references, and silhouette masks."""
 
 import numpy as np
+
 from illumination_lab.addon.renderers import render_nodes
 from illumination_lab.core import reference
-
-
-def interior(mask: np.ndarray, band: int = 1) -> np.ndarray:
-    """`mask` without the pixels within `band` pixels (4-neighbourhood steps) of its border."""
-    out = mask.copy()
-    for _ in range(band):
-        grown = out.copy()
-        grown[1:] &= out[:-1]
-        grown[:-1] &= out[1:]
-        grown[:, 1:] &= out[:, :-1]
-        grown[:, :-1] &= out[:, 1:]
-        out = grown
-    return out
+from illumination_lab.core.metrics import interior  # noqa: F401  (re-exported for the tests)
 
 
 def node_and_references(desc):

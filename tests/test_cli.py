@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from illumination_lab.core import exr, presets, reference
 from illumination_lab.core.scene import Scene
 from support import interior
@@ -42,7 +43,11 @@ def test_nodes_render_writes_exr_and_complete_json(tmp_path):
     assert {o["shape"] for o in record["objects"]} == {"sphere"} and len(record["objects"]) == 3
     assert {"ka", "kd", "ks", "n", "Od", "Os", "ki"} <= set(record["materials"]["left"])
     (light,) = record["lights"]
-    assert light["type"] == "point" and light["location"] == pytest.approx([2, -2, 2]) and light["color"] == pytest.approx([0.8] * 3)
+    assert (
+        light["type"] == "point"
+        and light["location"] == pytest.approx([2, -2, 2])
+        and light["color"] == pytest.approx([0.8] * 3)
+    )
     assert record["ambient"] == pytest.approx([0.5] * 3) and record["fog"]["enabled"] is False
     assert record["options"]["saturation"] == "clamp" and record["render_seconds"] > 0
     assert record["render"]["samples"] == 1 and record["render"]["engine"] == "CYCLES"

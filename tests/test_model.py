@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+
 from illumination_lab.core import model
 from illumination_lab.core.scene import Fog, Light, Material, Options
 
@@ -18,8 +19,9 @@ IA = (0.5, 0.5, 0.5)
 
 
 def shade(m, terms, lights=(LIGHT,), fog=None, saturation="none", at=(P0, N0, V0, Z0)):
-    options = Options(**{t: t in terms for t in ("intrinsic", "ambient", "diffuse", "specular", "attenuation")},
-                      saturation=saturation)
+    options = Options(
+        **{t: t in terms for t in ("intrinsic", "ambient", "diffuse", "specular", "attenuation")}, saturation=saturation
+    )
     P, N, V, Z = at
     return model.shade(P, N, V, Z, m, list(lights), IA, fog or Fog(), options)[0]
 
@@ -87,20 +89,23 @@ def test_several_lights_sum():
 
 def test_directional_light_uses_its_direction_and_no_attenuation():
     sun = Light(name="S", type="directional", direction=(0.0, 1.0, 0.0), color=(0.7, 0.7, 0.7), c1=9.0)
-    np.testing.assert_allclose(shade(Material(kd=0.5), {"diffuse", "attenuation"}, lights=[sun]), [0.35] * 3,
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        shade(Material(kd=0.5), {"diffuse", "attenuation"}, lights=[sun]), [0.35] * 3, atol=1e-12
+    )
 
 
 def test_spot_warn_model_inside_and_outside_the_cone():
     # The spot at (0, -3, 0) points at the origin: -L.D = 1 at P0, so the factor is 1 inside the cone.
-    spot = Light(name="S", type="spot", location=(0.0, -3.0, 0.0), direction=(0.0, 1.0, 0.0), spot_angle=0.3,
-                 spot_exponent=4.0)
+    spot = Light(
+        name="S", type="spot", location=(0.0, -3.0, 0.0), direction=(0.0, 1.0, 0.0), spot_angle=0.3, spot_exponent=4.0
+    )
     np.testing.assert_allclose(shade(Material(kd=0.5), {"diffuse"}, lights=[spot]), [0.5] * 3, atol=1e-12)
     # Tilted by 0.2 rad: -L.D = cos 0.2, still inside the 0.3 rad cone; factor cos(0.2)^4.
     tilt = (math.sin(0.2), math.cos(0.2), 0.0)
     tilted = Light(**{**spot.__dict__, "direction": tilt})
-    np.testing.assert_allclose(shade(Material(kd=0.5), {"diffuse"}, lights=[tilted]), [0.5 * math.cos(0.2) ** 4] * 3,
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        shade(Material(kd=0.5), {"diffuse"}, lights=[tilted]), [0.5 * math.cos(0.2) ** 4] * 3, atol=1e-12
+    )
     outside = Light(**{**spot.__dict__, "direction": tilt, "spot_angle": 0.1})
     np.testing.assert_array_equal(shade(Material(kd=0.5), {"diffuse"}, lights=[outside]), [0.0] * 3)
 
@@ -136,6 +141,7 @@ def test_normalize_divides_by_the_image_maximum():
 
 def test_zero_vectors_normalise_to_zero():
     np.testing.assert_array_equal(model.normalize(np.zeros((2, 3))), np.zeros((2, 3)))
-    zero_normal = shade(Material(ka=0.5, kd=1.0, ks=1.0, n=1.0), {"ambient", "diffuse", "specular"},
-                        at=(P0, np.zeros((1, 3)), V0, Z0))
+    zero_normal = shade(
+        Material(ka=0.5, kd=1.0, ks=1.0, n=1.0), {"ambient", "diffuse", "specular"}, at=(P0, np.zeros((1, 3)), V0, Z0)
+    )
     np.testing.assert_allclose(zero_normal, [0.25] * 3, atol=1e-12)  # the ambient term only

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+
 from illumination_lab.addon import build
 from illumination_lab.addon.renderers import render_nodes
 from illumination_lab.core import presets, reference
@@ -55,8 +56,9 @@ def probe_scene(terms: set[str], light: Light, material: Material, fog=None) -> 
         materials={"m": material},
         lights=[light],
         ambient=(0.5, 0.5, 0.5),
-        options=Options(**{t: t in terms for t in ("intrinsic", "ambient", "diffuse", "specular", "attenuation")},
-                        saturation="none"),
+        options=Options(
+            **{t: t in terms for t in ("intrinsic", "ambient", "diffuse", "specular", "attenuation")}, saturation="none"
+        ),
     )
     if fog is not None:
         desc.fog = fog

@@ -1,14 +1,16 @@
 """The scene operator: one click builds a slide scene, re-running replaces it, undo restores, failures roll back."""
 
-import numpy as np
 import pytest
+
 from illumination_lab.addon import build, mesh
 from illumination_lab.core import presets
 
 
 def counts(bpy) -> dict[str, int]:
-    return {kind: len(getattr(bpy.data, kind)) for kind in
-            ("objects", "meshes", "materials", "lights", "cameras", "node_groups", "collections", "worlds")}
+    return {
+        kind: len(getattr(bpy.data, kind))
+        for kind in ("objects", "meshes", "materials", "lights", "cameras", "node_groups", "collections", "worlds")
+    }
 
 
 def test_operator_builds_the_preset(bpy):
@@ -19,8 +21,11 @@ def test_operator_builds_the_preset(bpy):
     assert tuple(scene.world.color) == (0.0, 0.0, 0.0)
     light = scene.objects["Light"]
     assert tuple(light.location) == pytest.approx((2.0, -2.0, 2.0)) and light.data.energy == pytest.approx(0.8)
-    n = {o.name: o.active_material.node_tree.nodes["Illumination Model"].inputs["Shininess n"].default_value
-         for o in scene.objects if o.type == "MESH"}
+    n = {
+        o.name: o.active_material.node_tree.nodes["Illumination Model"].inputs["Shininess n"].default_value
+        for o in scene.objects
+        if o.type == "MESH"
+    }
     assert n == {"Left": 20.0, "Centre": 5.0, "Right": 40.0}
 
 
@@ -44,8 +49,11 @@ def test_undo_restores_the_previous_scene(bpy):
     bpy.ops.ed.undo()
     scene = bpy.data.scenes[build.LAB_SCENE]
     assert not scene.illumination_lab.use_specular and not scene.objects.get("Light")
-    ka = {o.name: o.active_material.node_tree.nodes["Illumination Model"].inputs["Ambient k_a"].default_value
-          for o in scene.objects if o.type == "MESH"}
+    ka = {
+        o.name: o.active_material.node_tree.nodes["Illumination Model"].inputs["Ambient k_a"].default_value
+        for o in scene.objects
+        if o.type == "MESH"
+    }
     assert ka == pytest.approx({"Left": 0.4, "Centre": 0.8, "Right": 0.6})
     bpy.ops.ed.undo()
     assert build.LAB_SCENE not in bpy.data.scenes

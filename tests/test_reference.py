@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+
 from illumination_lab.core import camera, presets, reference
 from illumination_lab.core.scene import Material, Object, Options, Scene
 
@@ -22,7 +23,7 @@ def one_sphere(resolution=(65, 65), cam_type="PERSP") -> Scene:
 
 def test_pixel_centres_and_row_zero_at_top():
     cam = presets.front_camera((65, 33))
-    origins, dirs = camera.primary_rays(cam)
+    _, dirs = camera.primary_rays(cam)
     np.testing.assert_allclose(dirs[16, 32], [0.0, 1.0, 0.0], atol=1e-15)  # the centre pixel: the view axis
     assert dirs[0, 32, 2] > 0 > dirs[-1, 32, 2]  # row 0 looks up (+Z), the last row down
     assert dirs[16, 0, 0] < 0 < dirs[16, -1, 0]  # column 0 looks left

@@ -1,8 +1,10 @@
 """Scene descriptions: validation messages, JSON round trips, and the presets' values against SLIDES.md."""
 
+import itertools
 import json
 
 import pytest
+
 from illumination_lab.core import presets
 from illumination_lab.core.scene import Scene, SceneError
 
@@ -96,4 +98,4 @@ def test_three_unit_spheres_apart_and_in_view():
     desc = presets.get("ambient").scene()
     xs = sorted(o.center[0] for o in desc.objects)
     assert all(o.radius == 1.0 for o in desc.objects)
-    assert min(b - a for a, b in zip(xs, xs[1:], strict=False)) > 2.0  # centres more than a diameter apart
+    assert min(b - a for a, b in itertools.pairwise(xs)) > 2.0  # centres more than a diameter apart
