@@ -1,9 +1,9 @@
 """register() and unregister() for the whole add-on: each module adds its classes, removes them in reverse."""
 
 from ..operators import scene as scene_operators
-from . import properties
+from . import handlers, properties
 
-MODULES = (properties, scene_operators)
+MODULES = (properties, scene_operators, handlers)
 
 
 def register():

@@ -137,3 +137,69 @@ def render_nodes_in_place(bpy):
     scene = build.lab_scene()
     passes, seconds = render.render_passes(scene)
     return Result(passes.pop("rgba"), describe.describe(scene), {"build": 0.0, "render": seconds}, {}, passes)
+
+
+def test_point_spot_and_directional_lights_sum_like_the_reference(bpy):
+    desc = presets.get("rgb").scene((160, 80))
+    desc.lights += [
+        Light(
+            name="Spot",
+            type="spot",
+            location=(-2.0, -3.0, 1.0),
+            direction=(0.3, 1.0, -0.4),
+            color=(0.2, 0.5, 0.9),
+            spot_angle=0.6,
+            spot_exponent=6.0,
+            c1=0.2,
+            c2=0.1,
+            c3=0.05,
+        ),
+        Light(name="Sun", type="directional", direction=(-0.5, 0.6, -0.7), color=(0.3, 0.25, 0.2)),
+    ]
+    desc.options.attenuation = True
+    result, on_passes, _, covered = node_and_references(desc)
+    assert [li.type for li in result.scene.lights] == ["point", "spot", "directional"]
+    assert max_error(result.rgba, on_passes, covered) <= PASSES_BOUND
+    # Every light shows: without each one the reference differs somewhere by more than 0.01.
+    p = result.passes
+    for k in range(3):
+        fewer = Scene(**{**result.scene.__dict__, "lights": [li for i, li in enumerate(result.scene.lights) if i != k]})
+        without = reference.shade_passes(fewer, p["Position"].astype(float), p["Normal"].astype(float), p["index"])
+        assert max_error(result.rgba, without, covered) > 0.01
+
+
+def test_a_light_added_in_the_scene_joins_the_sum(bpy):
+    render_nodes(presets.get("diffuse-kd").scene((96, 48)))
+    scene = build.lab_scene()
+    data = bpy.data.lights.new("Fill", "POINT")
+    data.energy, data.color = 0.5, (1.0, 0.2, 0.2)
+    fill = bpy.data.objects.new("Fill", data)
+    fill.location = (-3.0, -4.0, 0.0)
+    scene.collection.objects.link(fill)
+    scene.view_layers[0].update()  # the depsgraph handler rebuilds the light rig
+    assert "Fill" in bpy.data.node_groups["IL Lights"].nodes
+    after = render_nodes_in_place(bpy)
+    assert sorted(li.name for li in after.scene.lights) == ["Fill", "Light"]
+    p = after.passes
+    expected = reference.shade_passes(after.scene, p["Position"].astype(float), p["Normal"].astype(float), p["index"])
+    assert max_error(after.rgba, expected, after.rgba[..., 3] > 0) <= PASSES_BOUND
+    bpy.data.objects.remove(fill)
+    scene.view_layers[0].update()
+    assert "Fill" not in bpy.data.node_groups["IL Lights"].nodes
+
+
+def test_group_sockets_are_described_with_ranges_and_subtypes(bpy):
+    from illumination_lab.core import params
+
+    build.build_scene(presets.get("rgb").scene((32, 16)), build.lab_scene())
+    for name in ("IL Local Model", "IL Lights", "IL Point Light"):
+        items = [i for i in bpy.data.node_groups[name].interface.items_tree if i.item_type == "SOCKET"]
+        assert items and all(i.description for i in items), name
+    model = {i.name: i for i in bpy.data.node_groups["IL Local Model"].interface.items_tree if i.in_out == "INPUT"}
+    for p in params.MATERIAL.values():
+        sock = model[p.label]
+        if p.size == 1:
+            assert (sock.min_value, sock.max_value) == pytest.approx((p.min, p.max))
+            assert sock.subtype == ("NONE" if p.subtype == "NONE" else p.subtype)
+        else:
+            assert sock.socket_type == "NodeSocketColor"
