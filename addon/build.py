@@ -11,7 +11,7 @@ from mathutils import Matrix, Vector
 
 from ..core.scene import Scene
 from ..nodes import groups
-from ..nodes.material import make_material
+from ..nodes.material import bind_mesh_shading, make_material, model_key
 from . import mesh
 from .properties import ATTRIBUTE
 
@@ -48,15 +48,21 @@ def build_scene(desc: Scene, scene: bpy.types.Scene) -> bpy.types.Collection:
         if old is not None:
             scene.collection.children.link(old)
         _restore_scene_state(scene, saved)
-        if old is not None:
-            groups.model_group(scene)  # rebind the rig to the lights that are back
+        _rebuild_light_rigs(scene)  # bound to the lights that are back
         raise
     if old is not None:
         remove_collection(old)
     for block, name in created:  # the old blocks are gone: take their names
         block.name = name
-    groups.lights_group(scene)  # its nodes are named after the lights
+    _rebuild_light_rigs(scene)  # their nodes are named after the lights
     return coll
+
+
+def _rebuild_light_rigs(scene) -> None:
+    for tree_type in (groups.SHADER, groups.GEOMETRY):
+        if groups.named(groups.LIGHTS, tree_type) in bpy.data.node_groups:
+            groups.lights_group(scene, tree_type)
+    groups.purge_unused()
 
 
 def _scene_state(scene) -> dict:
@@ -126,17 +132,21 @@ def _build_into(desc: Scene, scene, coll, created) -> None:
         setattr(settings, key, getattr(desc.fog, key))
     settings.fog_color = desc.fog.color
 
-    model = groups.model_group(scene)
+    groups.lights_group(scene)
+    shapes = {ob.material: ob.shape for ob in desc.objects}
+    shading = groups.mesh_shading_group(scene) if "mesh" in shapes.values() else None
+    keys = {key: model_key(m.shading, shapes.get(key, "sphere")) for key, m in desc.materials.items()}
+    models = {k: groups.model_group(scene, k) for k in set(keys.values())}
     materials = {}
     for key, m in desc.materials.items():
-        materials[key] = make_material(key, m, model)
+        materials[key] = make_material(key, m, models[keys[key]])
         created.append((materials[key], key))
     meshes = {}
     for index, ob in enumerate(desc.objects, start=1):
         shape = (ob.segments, ob.rings, ob.radius)
         if shape not in meshes:
             name = f"IL Sphere {ob.segments}x{ob.rings}"
-            meshes[shape] = mesh.uv_sphere(name, ob.segments, ob.rings, ob.radius)
+            meshes[shape] = mesh.sphere_mesh(name, ob.segments, ob.rings, ob.radius)
             meshes[shape].materials.append(None)  # one slot, filled per object: spheres share the mesh
             created.append((meshes[shape], name))
         obj = _new(created, bpy.data.objects, ob.name, meshes[shape])
@@ -146,8 +156,10 @@ def _build_into(desc: Scene, scene, coll, created) -> None:
         slot = obj.material_slots[0]
         slot.link = "OBJECT"
         slot.material = materials[ob.material]
+        if ob.shape == "mesh":
+            bind_mesh_shading(obj, shading, materials[ob.material], scene.camera)
         tag = getattr(obj, ATTRIBUTE)
-        tag.shape, tag.radius, tag.segments, tag.rings = "SPHERE", ob.radius, ob.segments, ob.rings
+        tag.shape, tag.radius, tag.segments, tag.rings = ob.shape.upper(), ob.radius, ob.segments, ob.rings
 
     world = scene.world or _new(created, bpy.data.worlds, "IL World")
     world.color = (0.0, 0.0, 0.0)

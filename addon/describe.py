@@ -62,7 +62,7 @@ def described_objects(scene: bpy.types.Scene) -> list[bpy.types.Object]:
         (
             o
             for o in scene.objects
-            if getattr(o, ATTRIBUTE).shape == "SPHERE" and model_node(o.active_material) is not None
+            if getattr(o, ATTRIBUTE).shape != "NONE" and model_node(o.active_material) is not None
         ),
         key=lambda o: o.name,
     )
@@ -83,7 +83,7 @@ def describe(scene: bpy.types.Scene) -> Scene:
             Object(
                 name=obj.name,
                 material=mat.name,
-                shape="sphere",
+                shape=tag.shape.lower(),
                 center=tuple(obj.matrix_world.translation),
                 radius=tag.radius * max(obj.matrix_world.to_scale()),
                 segments=tag.segments,

@@ -50,7 +50,11 @@ class ObjectSettings(bpy.types.PropertyGroup):
 
     shape: bpy.props.EnumProperty(
         name="Shape",
-        items=[("NONE", "None", "Not built by Illumination Lab"), ("SPHERE", "Sphere", "A tessellated sphere")],
+        items=[
+            ("NONE", "None", "Not built by Illumination Lab"),
+            ("SPHERE", "Sphere", "An exact sphere, rendered as a fine mesh"),
+            ("MESH", "Mesh", "The polygonal UV sphere itself (flat, Gouraud or Phong shading)"),
+        ],
     )
     radius: bpy.props.FloatProperty(name="Radius", description="Radius of the analytic sphere", default=1.0, min=0.0)
     segments: bpy.props.IntProperty(name="Segments", description="Segments around the sphere's axis", default=0, min=0)

@@ -29,6 +29,17 @@ def interior(mask: np.ndarray, band: int = 1) -> np.ndarray:
     return out
 
 
+def away_from_edges(*indices: np.ndarray, band: int = 1) -> np.ndarray:
+    """Pixels that every labelling (object index per pixel, -1 for none) puts inside the same object,
+    `band` pixels away from any silhouette or occlusion edge."""
+    first = indices[0]
+    same = np.all([ix == first for ix in indices], axis=0) & (first >= 0)
+    out = np.zeros_like(same)
+    for k in np.unique(first[same]):
+        out |= interior(same & (first == k), band)
+    return out
+
+
 def errors(a: np.ndarray, b: np.ndarray, mask: np.ndarray | None = None) -> dict[str, float]:
     """max_abs, rmse, psnr (dB, peak 1; inf when equal), over_threshold (share of pixels), pixels."""
     mask = covered(a, b) if mask is None else mask

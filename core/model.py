@@ -85,23 +85,31 @@ def fog_amount(Z: np.ndarray, fog: Fog) -> np.ndarray:
     return np.clip(fog.s_a + t * (fog.s_b - fog.s_a), 0.0, 1.0)
 
 
-def shade(P, N, V, Z, m: Material, lights: list[Light], ambient, fog: Fog, options: Options) -> np.ndarray:
-    """The full local model S2-S11 at points P (..., 3) with normals N, view vectors V and depths Z (..., 1)."""
+def intensity(P, N, V, m: Material, lights: list[Light], ambient, options: Options) -> np.ndarray:
+    """I of S2-S10 at points P (..., 3) with normals N and view vectors V: k_i + ambient + the lights."""
     N, V = normalize(np.asarray(N, float)), normalize(np.asarray(V, float))
     P = np.asarray(P, float)
-    intensity = np.zeros((*P.shape[:-1], 3))
+    total = np.zeros((*P.shape[:-1], 3))
     if options.intrinsic:
-        intensity = intensity + m.ki
+        total = total + m.ki
     if options.ambient:
-        intensity = intensity + np.multiply(ambient, np.multiply(m.ka, m.Od))
+        total = total + np.multiply(ambient, np.multiply(m.ka, m.Od))
     for light in lights:
-        intensity = intensity + light_contribution(light, P, N, V, m, options)
+        total = total + light_contribution(light, P, N, V, m, options)
+    return total
+
+
+def finish(I: np.ndarray, Z, fog: Fog, options: Options) -> np.ndarray:
+    """What happens after I, per pixel whatever the shading model: depth fog (S8), then the clamp (S11)."""
     if fog.enabled:
         S = fog_amount(np.asarray(Z, float), fog)
-        intensity = intensity + S * (np.asarray(fog.color, float) - intensity)
-    if options.saturation == "clamp":
-        intensity = np.clip(intensity, 0.0, 1.0)
-    return intensity
+        I = I + S * (np.asarray(fog.color, float) - I)
+    return np.clip(I, 0.0, 1.0) if options.saturation == "clamp" else I
+
+
+def shade(P, N, V, Z, m: Material, lights: list[Light], ambient, fog: Fog, options: Options) -> np.ndarray:
+    """The full local model S2-S11 per point (Phong shading, S15): depths Z are (..., 1)."""
+    return finish(intensity(P, N, V, m, lights, ambient, options), Z, fog, options)
 
 
 def normalize_image(rgba: np.ndarray) -> np.ndarray:

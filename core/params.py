@@ -106,4 +106,12 @@ SATURATION_HELP = {
 }
 
 LIGHT_TYPES = ("point", "directional", "spot")
-SHAPES = ("sphere",)
+# "sphere": an exact sphere (Blender renders a fine mesh of it); "mesh": the polygonal UV sphere itself.
+SHAPES = ("sphere", "mesh")
+# S13-S15; flat and Gouraud shade polygons, so they need shape "mesh".
+SHADINGS = ("phong", "gouraud", "flat")
+SHADING_HELP = {
+    "phong": "Phong shading (S15): the model per pixel with interpolated normals",
+    "gouraud": "Gouraud shading (S14): the model at the vertices, intensities interpolated",
+    "flat": "Flat shading (S13): the model once per polygon, at its centre",
+}

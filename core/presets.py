@@ -6,11 +6,12 @@ the one SLIDES.md states (k_d = 0.4 for T4 and T5, the camera and the sphere lay
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from .scene import Camera, Light, Material, Object, Options, Scene
+from .scene import Camera, Fog, Light, Material, Object, Options, Scene
 
 DEFAULT_RESOLUTION = (512, 256)
 SPHERE_X = (-2.5, 0.0, 2.5)  # left, centre, right: unit spheres 0.5 apart
@@ -40,18 +41,27 @@ def slide_light(intensity: float | tuple[float, float, float] = 0.8) -> Light:
 
 
 def three_spheres(
-    resolution: tuple[int, int], materials: list[Material], lights: list[Light], ambient, options: Options
+    resolution: tuple[int, int],
+    materials: list[Material],
+    lights: list[Light],
+    ambient,
+    options: Options,
+    centers=tuple((x, 0.0, 0.0) for x in SPHERE_X),
+    shape: str = "sphere",
+    tessellation: tuple[int, int] = (SEGMENTS, RINGS),
+    fog: Fog | None = None,
 ) -> Scene:
     names = [n.lower() for n in SPHERE_NAMES]
     return Scene(
         camera=front_camera(resolution),
         objects=[
-            Object(name=n, material=m, center=(x, 0.0, 0.0), segments=SEGMENTS, rings=RINGS)
-            for n, m, x in zip(SPHERE_NAMES, names, SPHERE_X, strict=True)
+            Object(name=n, material=m, center=c, shape=shape, segments=tessellation[0], rings=tessellation[1])
+            for n, m, c in zip(SPHERE_NAMES, names, centers, strict=True)
         ],
         materials=dict(zip(names, materials, strict=True)),
         lights=lights,
         ambient=tuple(float(a) for a in ambient),
+        fog=fog or Fog(),
         options=options,
     )
 
@@ -65,7 +75,8 @@ class Preset:
     build: Callable[[tuple[int, int]], Scene]
 
     def scene(self, resolution: tuple[int, int] = DEFAULT_RESOLUTION) -> Scene:
-        return self.build(tuple(resolution))
+        """A fresh description: callers may edit it without touching the preset's shared parts."""
+        return copy.deepcopy(self.build(tuple(resolution)))
 
 
 WHITE = (1.0, 1.0, 1.0)
@@ -107,6 +118,71 @@ def _rgb(res):
     return three_spheres(res, mats, [slide_light((0.8, 0.8, 0.8))], (0.5, 0.5, 0.5), PHONG)
 
 
+def _intrinsic(res):
+    mats = [Material(ki=ki, ka=0.0, kd=0.0) for ki in (0.3, 0.9, 0.6)]
+    return three_spheres(
+        res, mats, [], (0.0,) * 3, Options(intrinsic=True, ambient=False, diffuse=False, specular=False)
+    )
+
+
+# F1: one light on the left, so the spheres are near, middling and far from it. With c1 = 0.2, c2 = 0,
+# c3 = 0.06, q = c1 + c2 d + c3 d^2 stays below 1 over the near sphere's lit side (d <= 3.5: f_at is
+# clamped to 1) and is well above 1 on the far one (d >= 7.2: f_at <= 0.3).
+ATTENUATION_LIGHT = Light(name="Light", location=(-5.5, -2.0, 0.5), color=(1.0, 1.0, 1.0), c1=0.2, c2=0.0, c3=0.06)
+
+
+def _attenuation(res):
+    mats = [Material(ka=0.5, kd=0.8, ks=0.0) for _ in range(3)]
+    options = Options(ambient=True, diffuse=True, specular=False, attenuation=True)
+    return three_spheres(res, mats, [ATTENUATION_LIGHT], (0.2,) * 3, options)
+
+
+# F2: spheres receding from depth 8 to 22, the fog ramping from none at Z_A = 8 to 0.9 at Z_B = 24.
+FOG = Fog(enabled=True, z_a=8.0, z_b=24.0, s_a=0.0, s_b=0.9, color=(0.55, 0.6, 0.7))
+RECEDING = ((-2.0, -2.0, 0.0), (0.5, 4.0, 0.0), (4.5, 12.0, 0.0))  # apart in the image too
+
+
+def _fog(res, enabled=True):
+    mats = _rgb(res).materials.values()
+    fog = FOG if enabled else Fog(**{**FOG.__dict__, "enabled": False})
+    return three_spheres(res, list(mats), [slide_light(0.8)], (0.5,) * 3, PHONG, centers=RECEDING, fog=fog)
+
+
+# F3: the slides' point light and a warm spot from the upper left aimed at the centre sphere.
+SPOT = Light(
+    name="Spot",
+    type="spot",
+    location=(-3.0, -4.0, 3.0),
+    direction=(3.0, 4.0, -3.0),
+    color=(0.9, 0.75, 0.5),
+    spot_angle=0.3,
+    spot_exponent=4.0,
+)
+
+
+def _lights(res, point=True, spot=True):
+    mats = [Material(ka=0.4, kd=0.5, ks=0.5, n=20.0) for _ in range(3)]
+    lights = [slide_light(0.5)] * point + [SPOT] * spot
+    return three_spheres(res, mats, lights, (0.3,) * 3, PHONG)
+
+
+def _saturation(res, mode="clamp"):
+    # T6's colours, softer highlights: a bright light pushes every lit channel past 1.
+    mats = [
+        Material(**{**m.__dict__, "n": n}) for m, n in zip(_rgb(res).materials.values(), (10.0, 5.0, 20.0), strict=True)
+    ]
+    return three_spheres(res, mats, [slide_light(2.5)], (0.8,) * 3, Options(saturation=mode))
+
+
+# F4: one low-polygon sphere three times, so the shading model is all that differs.
+LOW_POLY = (12, 6)  # 30 degree polygons: the highlight (n = 30) fits inside one
+
+
+def _shading(res):
+    mats = [Material(ka=0.3, kd=0.6, ks=0.7, n=30.0, shading=s) for s in ("flat", "gouraud", "phong")]
+    return three_spheres(res, mats, [slide_light(0.8)], (0.5,) * 3, PHONG, shape="mesh", tessellation=LOW_POLY)
+
+
 PRESETS: dict[str, Preset] = {
     p.name: p
     for p in (
@@ -137,6 +213,48 @@ PRESETS: dict[str, Preset] = {
         ),
         Preset(
             "rgb", "T6", "Colour", "T6: RGB, O_d green / red / blue, k_a 0.4, k_d 0.8, k_s 0.7, n = 20 / 5 / 40", _rgb
+        ),
+        Preset("intrinsic", "S2", "Intrinsic", "S2: each object its own intensity, k_i = 0.3 / 0.9 / 0.6", _intrinsic),
+        Preset(
+            "attenuation",
+            "F1",
+            "Light attenuation",
+            "F1: f_at = min(1/(c1 + c2 d + c3 d^2), 1), c = 0.2, 0, 0.06: near sphere clamped at 1, far one 0.3",
+            _attenuation,
+        ),
+        Preset("fog", "F2", "Depth fog", "F2: S from 0 at Z_A = 8 to 0.9 at Z_B = 24, I_B bluish grey", _fog),
+        Preset(
+            "fog-off",
+            "F2",
+            "No depth fog",
+            "F2: the fog scene without atmospheric attenuation",
+            lambda res: _fog(res, enabled=False),
+        ),
+        Preset("multi-light", "F3", "Point + spot", "F3: the point light and a spot light together", _lights),
+        Preset("point-only", "F3", "Point light", "F3: the point light alone", lambda res: _lights(res, spot=False)),
+        Preset(
+            "spot-only",
+            "F3",
+            "Spot light",
+            "F3: the spot light alone (Warn, p = 4, cone 0.3 rad)",
+            lambda res: _lights(res, point=False),
+        ),
+        Preset(
+            "saturation", "S11", "Saturation: clamp", "S11: I_L = 2.5 exceeds 1; each channel truncated", _saturation
+        ),
+        Preset(
+            "saturation-normalize",
+            "S11",
+            "Saturation: normalise",
+            "S11: I_L = 2.5 exceeds 1; the whole image divided by its maximum",
+            lambda res: _saturation(res, "normalize"),
+        ),
+        Preset(
+            "shading",
+            "F4",
+            "Flat / Gouraud / Phong",
+            "F4: one 12 x 6 polygon sphere, shaded flat (S13), Gouraud (S14) and Phong (S15)",
+            _shading,
         ),
     )
 }

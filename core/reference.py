@@ -1,61 +1,114 @@
-"""The numpy reference renderer: analytic ray casting of the scene description, shaded by core.model.
+"""The numpy reference renderer: ray casting of the scene description, shaded by core.model.
 
 Two modes, so that node arithmetic and tessellation error are measured apart:
-- `render(scene)`: exact spheres, one ray through each pixel centre.
-- `shade_passes(scene, passes)`: the same formulas evaluated on Blender's own Position, Normal and
-  object-index passes, i.e. on exactly the points and normals the shader saw.
+- `render(scene)`: exact spheres and exact polygon meshes, one ray through each pixel centre.
+- `shade_passes(scene, P, N, index)`: the same formulas evaluated on Blender's own Position, Normal
+  and object-index passes, i.e. on exactly the points (and, for spheres, normals) the shader saw.
+
+A "mesh" object is the polygonal UV sphere of core.mesh, shaded per its material's model: flat (S13,
+the model at each face centre with the face normal), Gouraud (S14, the model at each vertex with the
+S14 vertex normal, intensities interpolated barycentrically) or Phong (S15, S14 normals interpolated
+and renormalised per pixel). Fog and saturation then apply per pixel, as in the shader.
 """
 
 from __future__ import annotations
+
+from functools import cache
 
 import numpy as np
 
 from . import model
 from .camera import frame, primary_rays, view_vectors
-from .scene import Scene
+from .mesh import PolyMesh, intersect, uv_sphere
+from .scene import Object, Scene
 
 
-def intersect_spheres(scene: Scene, origins: np.ndarray, dirs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Nearest hit beyond the near clip plane: distance t (inf on a miss) and object index (-1 on a miss)."""
-    _, _, forward = frame(scene.camera)
-    near = scene.camera.clip_start / np.maximum(np.sum(dirs * forward, axis=-1), 1e-12)
+@cache
+def _mesh(segments: int, rings: int, radius: float, center: tuple) -> PolyMesh:
+    return uv_sphere(segments, rings, radius, center)
+
+
+def polygon_mesh(ob: Object) -> PolyMesh:
+    return _mesh(ob.segments, ob.rings, ob.radius, tuple(ob.center))
+
+
+def _near(scene: Scene, dirs: np.ndarray) -> np.ndarray:
+    """Ray distance to the near clip plane (ortho rays already start on the camera plane)."""
     if scene.camera.type == "ORTHO":
-        near = np.zeros(dirs.shape[:-1])  # ortho rays already start on the camera plane
-    best_t = np.full(dirs.shape[:-1], np.inf)
-    best_i = np.full(dirs.shape[:-1], -1)
-    for k, ob in enumerate(scene.objects):
-        oc = origins - np.asarray(ob.center, float)
-        b = np.sum(oc * dirs, axis=-1)
-        disc = b * b - (np.sum(oc * oc, axis=-1) - ob.radius**2)
-        root = np.sqrt(np.maximum(disc, 0.0))
-        t0, t1 = -b - root, -b + root
-        t = np.where(t0 > near, t0, np.where(t1 > near, t1, np.inf))
-        t = np.where(disc >= 0.0, t, np.inf)
-        closer = t < best_t
-        best_t = np.where(closer, t, best_t)
-        best_i = np.where(closer, k, best_i)
-    return best_t, best_i
+        return np.zeros(dirs.shape[:-1])
+    _, _, forward = frame(scene.camera)
+    return scene.camera.clip_start / np.maximum(np.sum(dirs * forward, axis=-1), 1e-12)
+
+
+def _sphere_hits(ob: Object, origins, dirs, near):
+    oc = origins - np.asarray(ob.center, float)
+    b = np.sum(oc * dirs, axis=-1)
+    disc = b * b - (np.sum(oc * oc, axis=-1) - ob.radius**2)
+    root = np.sqrt(np.maximum(disc, 0.0))
+    t0, t1 = -b - root, -b + root
+    t = np.where(t0 > near, t0, np.where(t1 > near, t1, np.inf))
+    return np.where(disc >= 0.0, t, np.inf)
 
 
 def geometry(scene: Scene) -> dict[str, np.ndarray]:
-    """What the camera sees: hit points P, normals N facing the viewer, object index (-1: background)."""
+    """What the camera sees: hit points P, normals N facing the viewer, object index (-1: background),
+    and for polygon meshes the triangle hit and its barycentric (u, v)."""
     origins, dirs = primary_rays(scene.camera)
-    t, index = intersect_spheres(scene, origins, dirs)
+    shape = dirs.shape[:-1]
+    near = _near(scene, dirs)
+    best_t, index = np.full(shape, np.inf), np.full(shape, -1)
+    tri, uv = np.full(shape, -1), np.zeros((*shape, 2))
+    for k, ob in enumerate(scene.objects):
+        t, tk, uvk = _sphere_hits(ob, origins, dirs, near), None, None
+        if ob.shape == "mesh":  # its vertices lie on the sphere: only rays that hit the sphere can hit it
+            bound = np.isfinite(_sphere_hits(ob, origins, dirs, np.zeros(shape)))
+            t, tk, uvk = np.full(shape, np.inf), np.full(shape, -1), np.zeros((*shape, 2))
+            t[bound], tk[bound], uvk[bound] = intersect(polygon_mesh(ob), origins[bound], dirs[bound], near[bound])
+        closer = t < best_t
+        best_t, index = np.where(closer, t, best_t), np.where(closer, k, index)
+        if tk is not None:
+            tri, uv = np.where(closer, tk, tri), np.where(closer[..., None], uvk, uv)
     hit = index >= 0
-    P = origins + dirs * np.where(hit, t, 0.0)[..., None]
+    P = origins + dirs * np.where(hit, best_t, 0.0)[..., None]
     N = np.zeros_like(P)
     for k, ob in enumerate(scene.objects):
         mask = index == k
-        N[mask] = (P[mask] - np.asarray(ob.center, float)) / ob.radius
+        N[mask] = (P[mask] - np.asarray(ob.center, float)) / ob.radius if ob.shape == "sphere" else 0.0
     N = np.where(np.sum(N * dirs, axis=-1, keepdims=True) > 0.0, -N, N)  # back faces face the viewer
-    return {"P": P, "N": N, "index": index}
+    return {"P": P, "N": N, "index": index, "tri": tri, "uv": uv}
 
 
-def shade_passes(scene: Scene, P: np.ndarray, N: np.ndarray, index: np.ndarray) -> np.ndarray:
-    """RGBA float32 (H, W, 4): the local model at points P with normals N; index -1 is background.
+def locate(scene: Scene, poly: PolyMesh, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Triangle and barycentric (u, v) of points P seen on `poly`: the camera ray through each point."""
+    loc, _, forward = frame(scene.camera)
+    if scene.camera.type == "ORTHO":
+        origins = P - forward * 1.0e3
+        dirs = np.broadcast_to(forward, P.shape)
+    else:
+        origins = np.broadcast_to(loc, P.shape)
+        dirs = model.normalize(P - loc)
+    _, tri, uv = intersect(poly, np.ascontiguousarray(origins), np.ascontiguousarray(dirs), 0.0)
+    return tri, uv
 
-    Saturation is applied as the scene says: clamped per point, or normalised over the whole image.
-    """
+
+def _mesh_intensity(scene: Scene, ob: Object, P, tri, uv) -> np.ndarray:
+    """I at points P on a polygon mesh, per its material's shading model (S13-S15)."""
+    m, cam, args = scene.materials[ob.material], scene.camera, (scene.lights, scene.ambient, scene.options)
+    poly = polygon_mesh(ob)
+    tris, owner = poly.triangles
+    corners = tris[np.maximum(tri, 0)]
+    w = np.stack([1.0 - uv[:, 0] - uv[:, 1], uv[:, 0], uv[:, 1]], axis=-1)[..., None]
+    if m.shading == "flat":
+        face = model.intensity(poly.face_centres, poly.face_normals, view_vectors(cam, poly.face_centres)[0], m, *args)
+        return face[owner[np.maximum(tri, 0)]]
+    if m.shading == "gouraud":
+        vertex = model.intensity(poly.verts, poly.vertex_normals, view_vectors(cam, poly.verts)[0], m, *args)
+        return np.sum(w * vertex[corners], axis=1)
+    N = model.normalize(np.sum(w * poly.vertex_normals[corners], axis=1))
+    return model.intensity(P, N, view_vectors(cam, P)[0], m, *args)
+
+
+def _shade(scene: Scene, P, N, index, tri=None, uv=None) -> np.ndarray:
     rgba = np.zeros((*P.shape[:-1], 4), np.float32)
     V, Z = view_vectors(scene.camera, P)
     for k, ob in enumerate(scene.objects):
@@ -63,13 +116,27 @@ def shade_passes(scene: Scene, P: np.ndarray, N: np.ndarray, index: np.ndarray) 
         if not mask.any():
             continue
         m = scene.materials[ob.material]
-        rgb = model.shade(P[mask], N[mask], V[mask], Z[mask], m, scene.lights, scene.ambient, scene.fog, scene.options)
-        rgba[mask, :3] = rgb
+        if ob.shape == "mesh":
+            if tri is None:
+                tk, uvk = locate(scene, polygon_mesh(ob), P[mask])
+            else:
+                tk, uvk = tri[mask], uv[mask]
+            I = _mesh_intensity(scene, ob, P[mask], tk, uvk)
+        else:
+            I = model.intensity(P[mask], N[mask], V[mask], m, scene.lights, scene.ambient, scene.options)
+        rgba[mask, :3] = model.finish(I, Z[mask], scene.fog, scene.options)
         rgba[mask, 3] = 1.0
     return model.normalize_image(rgba) if scene.options.saturation == "normalize" else rgba
 
 
+def shade_passes(scene: Scene, P: np.ndarray, N: np.ndarray, index: np.ndarray) -> np.ndarray:
+    """RGBA float32 (H, W, 4): the local model at Blender's points P (normals N for spheres); index -1 is
+    background. Saturation is applied as the scene says: clamped per point, or normalised over the image.
+    """
+    return _shade(scene, P, N, index)
+
+
 def render(scene: Scene) -> np.ndarray:
-    """The analytic reference image, RGBA float32 (H, W, 4)."""
+    """The reference image, RGBA float32 (H, W, 4)."""
     g = geometry(scene)
-    return shade_passes(scene, g["P"], g["N"], g["index"])
+    return _shade(scene, g["P"], g["N"], g["index"], g["tri"], g["uv"])

@@ -19,6 +19,8 @@ class SceneError(ValueError):
 
 Vec3 = tuple[float, float, float]
 
+MESH_FACES = 4096  # largest polygon mesh (segments x rings) a scene may hold
+
 # What a render adds beside the scene in its JSON record; accepted (and ignored) when read back.
 RECORD_KEYS = {"preset", "renderer", "render_seconds", "render", "blender", "image"}
 
@@ -44,6 +46,7 @@ class Material:
     Od: Vec3 = P.MATERIAL["Od"].default
     Os: Vec3 = P.MATERIAL["Os"].default
     ki: float = P.MATERIAL["ki"].default
+    shading: str = "phong"
 
 
 @dataclass
@@ -53,7 +56,7 @@ class Object:
     shape: str = "sphere"
     center: Vec3 = (0.0, 0.0, 0.0)
     radius: float = 1.0
-    segments: int = 256  # tessellation of the Blender mesh; the reference is analytic
+    segments: int = 256  # tessellation: of the Blender mesh only for a sphere, of both for a mesh
     rings: int = 128
 
 
@@ -117,6 +120,20 @@ class Scene:
         names = [o.name for o in objects]
         if len(set(names)) != len(names):
             raise SceneError(f"objects: names must be unique, got {names}")
+        shapes: dict[str, str] = {}
+        for i, o in enumerate(objects):
+            if materials[o.material].shading != "phong" and o.shape != "mesh":
+                raise SceneError(
+                    f"objects[{i}].shape = {o.shape!r}: material {o.material!r} has "
+                    f"{materials[o.material].shading} shading, which shades polygons; it needs shape 'mesh'"
+                )
+            if o.shape == "mesh" and o.segments * o.rings > MESH_FACES:
+                raise SceneError(
+                    f"objects[{i}]: a mesh of {o.segments} x {o.rings} = {o.segments * o.rings} faces; at most "
+                    f"{MESH_FACES} (the reference ray-casts every polygon)"
+                )
+            if shapes.setdefault(o.material, o.shape) != o.shape:
+                raise SceneError(f"objects[{i}]: material {o.material!r} is used by both a sphere and a mesh")
         lights = [_light(li, f"lights[{i}]") for i, li in enumerate(_list(d.get("lights", []), "lights"))]
         return cls(
             camera=_camera(d.get("camera"), "camera"),
@@ -200,8 +217,9 @@ def _param(d: dict, table: dict[str, P.Param], key: str, where: str):
 
 def _material(v: object, where: str) -> Material:
     d = _mapping(v, where)
-    _known(d, set(P.MATERIAL), where)
-    return Material(**{k: _param(d, P.MATERIAL, k, where) for k in P.MATERIAL})
+    _known(d, {*P.MATERIAL, "shading"}, where)
+    shading = _choice(d.get("shading", "phong"), f"{where}.shading", P.SHADINGS)
+    return Material(shading=shading, **{k: _param(d, P.MATERIAL, k, where) for k in P.MATERIAL})
 
 
 def _object(v: object, where: str, materials: dict[str, Material]) -> Object:

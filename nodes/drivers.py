@@ -1,4 +1,4 @@
-"""Drivers that keep node sockets live: a socket follows a light's transform or an RNA property.
+"""Drivers that keep sockets live: a value follows a light's transform or an RNA property.
 
 Every driver is a plain variable or a simple expression, which Blender evaluates without Python,
 so a file renders the same with auto-run scripts disabled. A driver whose target was deleted
@@ -13,41 +13,41 @@ AXES = ("X", "Y", "Z")
 
 
 def socket_path(node: bpy.types.Node, socket: bpy.types.NodeSocket) -> str:
-    index = list(node.inputs).index(socket) if not socket.is_output else list(node.outputs).index(socket)
     side = "outputs" if socket.is_output else "inputs"
+    index = list(getattr(node, side)).index(socket)
     return f'nodes["{bpy.utils.escape_identifier(node.name)}"].{side}[{index}].default_value'
 
 
-def _driver(tree, node, socket, index: int | None):
-    path = socket_path(node, socket)
-    fcurve = tree.driver_add(path) if index is None else tree.driver_add(path, index)
-    return fcurve.driver
-
-
-def _variable(driver, name: str, id_type: str, id_block, data_path: str) -> None:
-    var = driver.variables.new()
-    var.name = name
-    var.type = "SINGLE_PROP"
-    var.targets[0].id_type = id_type
-    var.targets[0].id = id_block
-    var.targets[0].data_path = data_path
+def drive(owner: bpy.types.ID, path: str, index: int | None, sources, expression: str = "") -> None:
+    """owner.<path>[index] = the sum of `sources` [(id_type, id, data_path)], or `expression` of
+    variables v0, v1, ..."""
+    fcurve = owner.driver_add(path) if index is None else owner.driver_add(path, index)
+    driver = fcurve.driver
+    driver.type = "SCRIPTED" if expression else "SUM"
+    for k, (id_type, id_block, data_path) in enumerate(sources):
+        var = driver.variables.new()
+        var.name = f"v{k}"
+        var.type = "SINGLE_PROP"
+        var.targets[0].id_type = id_type
+        var.targets[0].id = id_block
+        var.targets[0].data_path = data_path
+    if expression:
+        driver.expression = expression
 
 
 def drive_property(
     tree, node, socket, id_type: str, id_block, data_path: str, index: int | None = None, expression: str = ""
 ) -> None:
-    """socket[index] = id_block.<data_path>[index], or `expression` of it (variable name `v`)."""
-    driver = _driver(tree, node, socket, index)
-    driver.type = "SCRIPTED" if expression else "SUM"
-    _variable(driver, "v", id_type, id_block, data_path if index is None else f"{data_path}[{index}]")
-    if expression:
-        driver.expression = expression
+    """socket[index] = id_block.<data_path>[index], or `expression` of it (variable `v0`)."""
+    source = data_path if index is None else f"{data_path}[{index}]"
+    drive(tree, socket_path(node, socket), index, [(id_type, id_block, source)], expression)
 
 
 def drive_transform(tree, node, socket, obj: bpy.types.Object, kind: str) -> None:
     """socket[0..2] = the object's world location (kind LOC) or XYZ Euler rotation (kind ROT)."""
+    path = socket_path(node, socket)
     for i, axis in enumerate(AXES):
-        driver = _driver(tree, node, socket, i)
+        driver = tree.driver_add(path, i).driver
         driver.type = "SUM"
         var = driver.variables.new()
         var.name = "v"
@@ -61,8 +61,5 @@ def drive_transform(tree, node, socket, obj: bpy.types.Object, kind: str) -> Non
 
 def drive_power(tree, node, socket, obj: bpy.types.Object) -> None:
     """socket = the light's power, or 0 while the light is disabled in renders."""
-    driver = _driver(tree, node, socket, None)
-    driver.type = "SCRIPTED"
-    _variable(driver, "e", "LIGHT", obj.data, "energy")
-    _variable(driver, "h", "OBJECT", obj, "hide_render")
-    driver.expression = "e * (1 - h)"
+    sources = [("LIGHT", obj.data, "energy"), ("OBJECT", obj, "hide_render")]
+    drive(tree, socket_path(node, socket), None, sources, expression="v0 * (1 - v1)")

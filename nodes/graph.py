@@ -120,7 +120,13 @@ class Graph:
         return node
 
 
-SOCKET_TYPES = {"float": "NodeSocketFloat", "color": "NodeSocketColor", "vector": "NodeSocketVector"}
+SOCKET_TYPES = {
+    "float": "NodeSocketFloat",
+    "color": "NodeSocketColor",
+    "vector": "NodeSocketVector",
+    "geometry": "NodeSocketGeometry",
+    "object": "NodeSocketObject",
+}
 
 
 def add_socket(

@@ -1,9 +1,13 @@
-"""The node groups: one per light type, the scene's light rig, and the local model every material uses.
+"""The node groups: one per light type, the scene's light rig, the model per shading, mesh shading.
 
-    material:  [IL Local Model] (k_a, k_d, k_s, n, O_d, O_s, k_i) -> Emission -> Output
-    IL Local Model:  Geometry + Camera Data + scene settings (drivers) -> [IL Lights] -> fog -> clamp
+    material:  [model group] (k_a, k_d, k_s, n, O_d, O_s, k_i) -> Emission -> Output
+    IL Local Model (Phong, S15):  Geometry + scene settings (drivers) -> [IL Lights] -> fog -> clamp
+    IL Phong / Gouraud / Flat Model:  the same for polygon meshes, reading what IL Mesh Shading stored
+    IL Mesh Shading (geometry nodes):  the model at each vertex (Gouraud, S14) and each face centre
+        (flat, S13), and the S14 vertex normals, stored as attributes the shader interpolates
     IL Lights:  one [IL Point/Spot/Directional Light] node per Blender light, its inputs driven by it
 
+The light groups exist for shader and for geometry node trees alike, written by the same formulas.
 Groups are built whole under a temporary name and swapped in only when complete, so a failed build
 never leaves a half-made group, and materials that use a rebuilt group keep working.
 """
@@ -18,11 +22,21 @@ from ..core import params as P
 from . import drivers, formulas
 from .graph import ONE, ZERO, Graph, add_param_socket, add_socket, arrange
 
-FORMAT = 1  # stored on every group; a file whose groups have another format gets them rebuilt
-MODEL = "IL Local Model"
+FORMAT = 2  # stored on every group; a file whose groups have another format gets them rebuilt
+SHADER, GEOMETRY = "ShaderNodeTree", "GeometryNodeTree"
 LIGHTS = "IL Lights"
 LIGHT_GROUPS = {"point": "IL Point Light", "spot": "IL Spot Light", "directional": "IL Directional Light"}
 BLENDER_LIGHT_KINDS = {"POINT": "point", "SPOT": "spot", "SUN": "directional"}
+MESH_SHADING = "IL Mesh Shading"
+# The material's model group for each shading model; "phong" on a polygon mesh uses S14 normals.
+MODELS = {
+    "phong": "IL Local Model",
+    "mesh-phong": "IL Phong Model (S15)",
+    "gouraud": "IL Gouraud Model (S14)",
+    "flat": "IL Flat Model (S13)",
+}
+MODEL = MODELS["phong"]
+ATTRIBUTES = {"mesh-phong": "il_normal", "gouraud": "il_gouraud", "flat": "il_flat"}
 
 # The shading inputs each light group receives from the model, in order.
 SHADING = (
@@ -52,7 +66,12 @@ SOURCES = {
 }
 
 
-def build_group(name: str, build: Callable[[bpy.types.NodeTree], None], tree_type: str = "ShaderNodeTree"):
+def named(name: str, tree_type: str) -> str:
+    """Shader and geometry node versions of a group share its name, the latter marked "(GN)"."""
+    return name if tree_type == SHADER else f"{name} (GN)"
+
+
+def build_group(name: str, build: Callable[[bpy.types.NodeTree], None], tree_type: str = SHADER):
     """Build a group under a temporary name, then swap it in for any group called `name`."""
     tree = bpy.data.node_groups.new(name + ".building", tree_type)
     try:
@@ -81,9 +100,9 @@ def _io(tree) -> tuple[bpy.types.Node, bpy.types.Node]:
     return g.node("NodeGroupInput"), g.node("NodeGroupOutput")
 
 
-def light_group(kind: str) -> bpy.types.NodeTree:
+def light_group(kind: str, tree_type: str = SHADER) -> bpy.types.NodeTree:
     """The shared group of one light type: f_at I_L (k_d O_d (N.L) + k_s O_s (R.V)^n)."""
-    name = LIGHT_GROUPS[kind]
+    name = named(LIGHT_GROUPS[kind], tree_type)
     if (tree := current(name)) is not None:
         return tree
 
@@ -102,7 +121,7 @@ def light_group(kind: str) -> bpy.types.NodeTree:
         out = formulas.light(g, kind, s["P"], s["N"], s["V"], s["Kd"], s["Ks"], s["n"], terms, src)
         g.feed(gout.inputs["Color"], out)
 
-    return build_group(name, build)
+    return build_group(name, build, tree_type)
 
 
 def scene_lights(scene: bpy.types.Scene) -> list[bpy.types.Object]:
@@ -116,7 +135,7 @@ def lights_signature(scene: bpy.types.Scene) -> str:
     return ";".join(f"{o.name}:{o.data.type}" for o in scene_lights(scene))
 
 
-def lights_group(scene: bpy.types.Scene) -> bpy.types.NodeTree:
+def lights_group(scene: bpy.types.Scene, tree_type: str = SHADER) -> bpy.types.NodeTree:
     """IL Lights: the sum over the scene's lights, each a light-group node driven by its light object."""
 
     def build(tree):
@@ -128,21 +147,36 @@ def lights_group(scene: bpy.types.Scene) -> bpy.types.NodeTree:
         total = ZERO
         for obj in scene_lights(scene):
             kind = BLENDER_LIGHT_KINDS[obj.data.type]
-            node = g.group(light_group(kind), f"{obj.name} ({kind})")
+            node = g.group(light_group(kind, tree_type), f"{obj.name} ({kind})")
             node.name = obj.name
             for label, *_ in SHADING:
                 g.feed(node.inputs[label], gin.outputs[label])
             _bind_light(tree, node, obj, kind)
-            total = g.vadd(total, next(o for o in node.outputs if o.name == "Color"), label="Σ lights")
+            total = g.vadd(total, node.outputs["Color"], label="Σ lights")
         g.feed(gout.inputs["Color"], total)
 
-    tree = build_group(LIGHTS, build)
+    tree = build_group(named(LIGHTS, tree_type), build, tree_type)
     tree["il_signature"] = lights_signature(scene)
     for name in LIGHT_GROUPS.values():  # light types the scene no longer has
-        unused = bpy.data.node_groups.get(name)
+        unused = bpy.data.node_groups.get(named(name, tree_type))
         if unused is not None and unused.users == 0:
             bpy.data.node_groups.remove(unused)
     return tree
+
+
+def purge_unused() -> None:
+    """Remove this add-on's groups that nothing uses any more (after a rebuild or a rollback)."""
+    while unused := [t for t in bpy.data.node_groups if t.get("il_format") is not None and t.users == 0]:
+        bpy.data.batch_remove(unused)
+
+
+def sync_lights(scene: bpy.types.Scene) -> None:
+    """Rebuild every light rig whose lights no longer match the scene's (both tree types)."""
+    signature = lights_signature(scene)
+    for tree_type in (SHADER, GEOMETRY):
+        rig = bpy.data.node_groups.get(named(LIGHTS, tree_type))
+        if rig is not None and rig.get("il_signature") != signature:
+            lights_group(scene, tree_type)
 
 
 def _bind_light(tree, node, obj: bpy.types.Object, kind: str) -> None:
@@ -164,81 +198,145 @@ def _bind_light(tree, node, obj: bpy.types.Object, kind: str) -> None:
             drivers.drive_property(tree, node, socket, "LIGHT", obj.data, f"illumination_lab.{key}")
 
 
-def model_group(scene: bpy.types.Scene) -> bpy.types.NodeTree:
-    """IL Local Model: the whole of S2-S11 at the shading point, for the given scene's settings and lights."""
-    lights = lights_group(scene)
+def _scene_values(g: Graph, tree, scene) -> dict:
+    """Value nodes, each driven by a scene setting (colours as three values combined)."""
+    out = {}
+
+    def value(label: str, data_path: str, expression: str = ""):
+        node = g.node("ShaderNodeValue", label)
+        source = f"illumination_lab.{data_path}"
+        drivers.drive_property(tree, node, node.outputs[0], "SCENE", scene, source, expression=expression)
+        return node.outputs[0]
+
+    def color(key: str, data_path: str):
+        combine = g.node("ShaderNodeCombineXYZ", key)
+        for i in range(3):
+            g.feed(combine.inputs[i], value(f"{key}[{i}]", f"{data_path}[{i}]"))
+        out[key] = combine.outputs[0]
+
+    for term in P.TERMS:
+        out[term] = value(term, f"use_{term}")
+    out["fog"] = value("fog", "use_fog")
+    out["clamp"] = value("clamp", "saturation", expression="v0 == 0")  # SATURATION_ITEMS: CLAMP is 0
+    for key in ("z_a", "z_b", "s_a", "s_b"):
+        out[key] = value(key, key)
+    color("ambient_light", "ambient")
+    color("fog_color", "fog_color")
+    return out
+
+
+def _intensity(g: Graph, tree_type: str, env: dict, m: dict, P_, N, V):
+    """I of S2-S10 at the points P_ with normals N and view vectors V, for material sockets m."""
+    Kd = g.scale(m["Od"], m["kd"], label="k_d O_d")
+    Ks = g.scale(m["Os"], m["ks"], label="k_s O_s")
+    rig = g.group(bpy.data.node_groups[named(LIGHTS, tree_type)], "Σ lights (S10)")
+    for name, value in (
+        ("P", P_),
+        ("N", N),
+        ("V", V),
+        ("Kd", Kd),
+        ("Ks", Ks),
+        ("n", m["n"]),
+        ("Diffuse", env["diffuse"]),
+        ("Specular", env["specular"]),
+        ("Attenuation", env["attenuation"]),
+    ):
+        g.feed(rig.inputs[name], value)
+    intrinsic = g.scale(ONE, g.mul(m["ki"], env["intrinsic"]), label="k_i (S2)")
+    ambient = g.scale(g.vmul(env["ambient_light"], m["Od"]), g.mul(m["ka"], env["ambient"]), label="I_a k_a O_d (S3)")
+    return g.vadd(g.vadd(intrinsic, ambient, label="k_i + ambient"), rig.outputs["Color"], label="I (S10)")
+
+
+def _material_inputs(tree) -> None:
+    for p in P.MATERIAL.values():
+        add_param_socket(tree, p)
+
+
+def model_group(scene: bpy.types.Scene, shading: str = "phong") -> bpy.types.NodeTree:
+    """The material's group for one shading model: I' of S2-S11 at the shading point, to an Emission."""
+    if current(named(LIGHTS, SHADER)) is None:
+        lights_group(scene)
 
     def build(tree):
-        for p in P.MATERIAL.values():
-            add_param_socket(tree, p)
+        _material_inputs(tree)
         add_socket(tree, "Color", "color", output=True, description="I' of the local model, to an Emission shader")
         g = Graph(tree)
         gin, gout = _io(tree)
         m = {key: gin.outputs[p.label] for key, p in P.MATERIAL.items()}
         env = _scene_values(g, tree, scene)
-
-        geometry = g.node("ShaderNodeNewGeometry", "Geometry")
-        # The renderer hands over unit N and V (zero only on degenerate geometry, which the model then
-        # treats as N.L = 0). Normalising again would only add float32 rounding: it doubled the worst
-        # error of n = 40 highlights against the float64 reference.
-        N, V = geometry.outputs["Normal"], geometry.outputs["Incoming"]
-        Kd = g.scale(m["Od"], m["kd"], label="k_d O_d")
-        Ks = g.scale(m["Os"], m["ks"], label="k_s O_s")
-        rig = g.group(lights, "Σ lights (S10)")
-        for name, value in (
-            ("P", geometry.outputs["Position"]),
-            ("N", N),
-            ("V", V),
-            ("Kd", Kd),
-            ("Ks", Ks),
-            ("n", m["n"]),
-            ("Diffuse", env["diffuse"]),
-            ("Specular", env["specular"]),
-            ("Attenuation", env["attenuation"]),
-        ):
-            g.feed(rig.inputs[name], value)
-
-        intrinsic = g.scale(ONE, g.mul(m["ki"], env["intrinsic"]), label="k_i (S2)")
-        ambient = g.scale(
-            g.vmul(env["ambient_light"], m["Od"]), g.mul(m["ka"], env["ambient"]), label="I_a k_a O_d (S3)"
-        )
-        total = g.vadd(g.vadd(intrinsic, ambient, label="k_i + ambient"), rig.outputs["Color"], label="I (S10)")
+        if shading in ("phong", "mesh-phong"):
+            geometry = g.node("ShaderNodeNewGeometry", "Geometry")
+            # Cycles hands over unit N and V (zero only on degenerate geometry, which the model then
+            # treats as N.L = 0). Normalising them again would only add float32 rounding: it doubled
+            # the worst error of n = 40 highlights against the float64 reference.
+            N = geometry.outputs["Normal"]
+            if shading == "mesh-phong":  # S15: the S14 vertex normals, interpolated, renormalised
+                N = g.vec("NORMALIZE", _attribute(g, ATTRIBUTES[shading], "Vector"), label="N (S15)")
+            I = _intensity(g, SHADER, env, m, geometry.outputs["Position"], N, geometry.outputs["Incoming"])
+        else:  # S13 / S14: what IL Mesh Shading evaluated per face or vertex, interpolated by the renderer
+            I = _attribute(g, ATTRIBUTES[shading], "Color")
         depth = g.node("ShaderNodeCameraData", "Camera Data").outputs["View Z Depth"]
-        fogged = formulas.fog(
-            g, total, depth, env["z_a"], env["z_b"], env["s_a"], env["s_b"], env["fog_color"], env["fog"]
-        )
+        fogged = formulas.fog(g, I, depth, env["z_a"], env["z_b"], env["s_a"], env["s_b"], env["fog_color"], env["fog"])
         g.feed(gout.inputs["Color"], formulas.clamp01(g, fogged, env["clamp"]))
 
-    tree = build_group(MODEL, build)
+    tree = build_group(MODELS[shading], build)
     tree["il_scene"] = scene.name
     return tree
 
 
-def _scene_values(g: Graph, tree, scene) -> dict:
-    """Value and RGB nodes inside the model group, each driven by a scene setting."""
-    out = {}
+def _attribute(g: Graph, name: str, output: str):
+    node = g.node("ShaderNodeAttribute", name, attribute_type="GEOMETRY", attribute_name=name)
+    return node.outputs[output]
 
-    def value(key: str, data_path: str, expression: str = ""):
-        node = g.node("ShaderNodeValue", key)
-        drivers.drive_property(
-            tree, node, node.outputs[0], "SCENE", scene, f"illumination_lab.{data_path}", expression=expression
-        )
-        out[key] = node.outputs[0]
 
-    def color(key: str, data_path: str):
-        node = g.node("ShaderNodeRGB", key)
-        for i in range(3):
-            drivers.drive_property(
-                tree, node, node.outputs[0], "SCENE", scene, f"illumination_lab.{data_path}", index=i
-            )
-        out[key] = node.outputs[0]
+def mesh_shading_group(scene: bpy.types.Scene) -> bpy.types.NodeTree:
+    """IL Mesh Shading: the model at every vertex (S14) and face centre (S13), stored for the shader.
 
-    for term in P.TERMS:
-        value(term, f"use_{term}")
-    value("fog", "use_fog")
-    value("clamp", "saturation", expression="v == 0")  # SATURATION_ITEMS: CLAMP is 0
-    for key in ("z_a", "z_b", "s_a", "s_b"):
-        value(key, key)
-    color("ambient_light", "ambient")
-    color("fog_color", "fog_color")
-    return out
+    Vertex normals are S14's: the normalised sum of the adjacent faces' normals (face values averaged
+    onto the vertices). Positions and normals are taken to world space with the object's transform;
+    V points from each vertex or face centre to the camera given as input.
+    """
+    lights_group(scene, GEOMETRY)
+
+    def build(tree):
+        add_socket(tree, "Geometry", "geometry", description="The polygon mesh to shade")
+        _material_inputs(tree)
+        add_socket(tree, "Camera", "object", description="The camera V points to")
+        add_socket(tree, "Geometry", "geometry", output=True, description="The mesh with il_* attributes")
+        g = Graph(tree)
+        gin, gout = _io(tree)
+        m = {key: gin.outputs[p.label] for key, p in P.MATERIAL.items()}
+        env = _scene_values(g, tree, scene)
+        own = g.node("GeometryNodeObjectInfo", "Self", transform_space="ORIGINAL")
+        g.feed(own.inputs["Object"], g.node("GeometryNodeSelfObject", "Self").outputs[0])
+        camera = g.node("GeometryNodeObjectInfo", "Camera", transform_space="ORIGINAL")
+        g.feed(camera.inputs["Object"], gin.outputs["Camera"])
+        to_world = own.outputs["Transform"]
+        point = g.node("FunctionNodeTransformPoint", "P (world)")
+        g.feed(point.inputs["Vector"], g.node("GeometryNodeInputPosition", "Position").outputs[0])
+        g.feed(point.inputs["Transform"], to_world)
+        P_ = point.outputs[0]
+        turn = g.node("FunctionNodeTransformDirection", "face normal (world)")
+        g.feed(turn.inputs["Direction"], g.node("GeometryNodeInputNormal", "Normal").outputs["Normal"])
+        g.feed(turn.inputs["Transform"], to_world)
+        face_normal = g.vec("NORMALIZE", turn.outputs[0], label="N (face)")
+        on_faces = g.node("GeometryNodeFieldOnDomain", "face normals", domain="FACE", data_type="FLOAT_VECTOR")
+        g.feed(on_faces.inputs[0], face_normal)
+        vertex_normal = g.vec("NORMALIZE", on_faces.outputs[0], label="N (S14: mean of face normals)")
+        V = g.vec("NORMALIZE", g.vec("SUBTRACT", camera.outputs["Location"], P_), label="V")
+        geometry = gin.outputs["Geometry"]
+        for name, domain, data_type, value in (
+            ("il_normal", "POINT", "FLOAT_VECTOR", vertex_normal),
+            ("il_gouraud", "POINT", "FLOAT_COLOR", _intensity(g, GEOMETRY, env, m, P_, vertex_normal, V)),
+            ("il_flat", "FACE", "FLOAT_COLOR", _intensity(g, GEOMETRY, env, m, P_, face_normal, V)),
+        ):
+            store = g.node("GeometryNodeStoreNamedAttribute", name, domain=domain, data_type=data_type)
+            g.feed(store.inputs["Geometry"], geometry)
+            g.feed(store.inputs["Name"], name)
+            g.feed(next(s for s in store.inputs if s.name == "Value" and s.enabled), value)
+            geometry = store.outputs["Geometry"]
+        g.feed(gout.inputs["Geometry"], geometry)
+
+    tree = build_group(MESH_SHADING, build, GEOMETRY)
+    tree["il_scene"] = scene.name
+    return tree

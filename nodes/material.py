@@ -6,9 +6,17 @@ import bpy
 
 from ..core import params as P
 from ..core.scene import Material
+from . import drivers
 from .graph import Graph, arrange
+from .groups import MESH_SHADING, MODELS
 
 MODEL_NODE = "Illumination Model"  # the group node whose inputs are the material's parameters
+SHADING_OF = {name: ("phong" if key == "mesh-phong" else key) for key, name in MODELS.items()}
+
+
+def model_key(shading: str, shape: str) -> str:
+    """Which model group a material needs: Phong on a polygon mesh interpolates S14 normals."""
+    return "mesh-phong" if shading == "phong" and shape == "mesh" else shading
 
 
 def make_material(name: str, m: Material, model: bpy.types.NodeTree) -> bpy.types.Material:
@@ -53,4 +61,19 @@ def read_material(mat: bpy.types.Material) -> Material:
     for key, p in P.MATERIAL.items():
         v = node.inputs[p.label].default_value
         values[key] = tuple(float(x) for x in v[:3]) if p.size > 1 else float(v)
-    return Material(**values)
+    return Material(shading=SHADING_OF[node.node_tree.name], **values)
+
+
+def bind_mesh_shading(obj: bpy.types.Object, tree: bpy.types.NodeTree, mat: bpy.types.Material, camera) -> None:
+    """Give a polygon mesh the IL Mesh Shading modifier, its coefficients driven by `mat`'s group node."""
+    mod = obj.modifiers.new(MESH_SHADING, "NODES")
+    mod.node_group = tree
+    inputs = {
+        i.name: i.identifier for i in tree.interface.items_tree if i.item_type == "SOCKET" and i.in_out == "INPUT"
+    }
+    mod[inputs["Camera"]] = camera
+    for p in P.MATERIAL.values():
+        path = f'modifiers["{MESH_SHADING}"]["{inputs[p.label]}"]'
+        source = f'node_tree.nodes["{MODEL_NODE}"].inputs["{p.label}"].default_value'
+        for index in range(p.size) if p.size > 1 else (None,):
+            drivers.drive(obj, path, index, [("MATERIAL", mat, source if index is None else f"{source}[{index}]")])

@@ -70,7 +70,7 @@ def main(argv) -> int:
         on_passes = reference.shade_passes(
             nodes.scene, p["Position"].astype(float), p["Normal"].astype(float), p["index"]
         )
-        away = metrics.interior(nodes.rgba[..., 3] > 0) & metrics.interior(ref[..., 3] > 0)
+        away = metrics.away_from_edges(p["index"], reference.geometry(nodes.scene)["index"])
         m_ref, m_away = metrics.errors(nodes.rgba, ref), metrics.errors(nodes.rgba, ref, away)
         m_passes = metrics.errors(nodes.rgba, on_passes, nodes.rgba[..., 3] > 0)
         for renderer, rgba, seconds in (

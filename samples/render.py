@@ -35,6 +35,7 @@ def arguments(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("--scene", type=Path, help="render a scene description JSON instead of a preset")
     parser.add_argument("--renderer", default="nodes", choices=RENDERERS, help="render path (default: nodes)")
     parser.add_argument("--size", nargs=2, type=int, metavar=("W", "H"), help="resolution (default: the preset's)")
+    parser.add_argument("--saturation", choices=("clamp", "normalize", "none"), help="override the scene's (S11)")
     parser.add_argument("--out", type=Path, help="output image, .exr")
     parser.add_argument("--list", action="store_true", help="print the presets and exit")
     args = parser.parse_args(argv)
@@ -82,6 +83,8 @@ def main(argv: list[str]) -> int:
             print(f"{p.name:12s} {p.slide:3s} {p.title}: {p.summary}")
         return 0
     desc = scene_from_args(args)
+    if args.saturation:
+        desc.options.saturation = args.saturation
     if args.renderer in BLENDER_RENDERERS:
         import bpy
 

@@ -80,3 +80,26 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, args, message
     assert out.returncode == 2
     assert message in out.stderr and len(out.stderr.strip().splitlines()) == 1
     assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+def test_saturation_is_selectable_per_render(tmp_path):
+    for mode in ("clamp", "normalize"):
+        out = run(
+            "--preset",
+            "saturation",
+            "--renderer",
+            "reference",
+            "--size",
+            64,
+            32,
+            "--saturation",
+            mode,
+            "--out",
+            tmp_path / f"{mode}.exr",
+        )
+        assert out.returncode == 0, out.stderr
+    clamp, normal = exr.read(tmp_path / "clamp.exr"), exr.read(tmp_path / "normalize.exr")
+    covered = clamp[..., 3] > 0
+    assert clamp[..., :3][covered].max() == 1.0 and (clamp[..., :3][covered] == 1.0).mean() > 0.05
+    assert normal[..., :3][covered].max() == pytest.approx(1.0) and (normal[..., :3][covered] == 1.0).sum() < 4
+    assert json.loads((tmp_path / "normalize.json").read_text())["options"]["saturation"] == "normalize"

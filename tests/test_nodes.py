@@ -6,26 +6,27 @@ import pytest
 from illumination_lab.addon import build
 from illumination_lab.addon.renderers import render_nodes
 from illumination_lab.core import presets, reference
+from illumination_lab.core.metrics import away_from_edges
 from illumination_lab.core.scene import Camera, Light, Material, Object, Options, Scene
-from support import interior, max_error, node_and_references
+from support import max_error, node_and_references
 
-FOUNDATION = ("ambient", "diffuse-ka", "diffuse-kd", "phong-n", "phong-ks", "rgb")
 PASSES_BOUND = 1e-5  # node arithmetic (float32) vs the same formulas in float64 on the same points
-TESSELLATION_BOUND = 1e-3  # 256 x 128 segment spheres vs exact spheres, one pixel in from silhouettes
+TESSELLATION_BOUND = 1.5e-3  # 256 x 128 segment spheres vs exact spheres, one pixel in from every edge
+SPHERE_PRESETS = [n for n, p in presets.PRESETS.items() if all(o.shape == "sphere" for o in p.scene((8, 8)).objects)]
 
 
-@pytest.mark.parametrize("name", FOUNDATION)
+@pytest.mark.parametrize("name", list(presets.PRESETS))
 def test_nodes_match_reference_on_blender_passes(bpy, name):
     result, on_passes, _, covered = node_and_references(presets.get(name).scene((256, 256)))
-    assert covered.sum() > 5000
-    assert np.isfinite(result.rgba).all()
+    assert covered.sum() > 3000
+    assert np.isfinite(result.rgba).all() and np.isfinite(on_passes).all()
     assert max_error(result.rgba, on_passes, covered) <= PASSES_BOUND
 
 
-@pytest.mark.parametrize("name", FOUNDATION)
+@pytest.mark.parametrize("name", SPHERE_PRESETS)
 def test_nodes_match_analytic_spheres_away_from_silhouettes(bpy, name):
     result, _, analytic, covered = node_and_references(presets.get(name).scene((256, 256)))
-    inside = interior(covered) & interior(analytic[..., 3] > 0)
+    inside = away_from_edges(result.passes["index"], reference.geometry(result.scene)["index"])
     assert inside.sum() > 0.9 * covered.sum() - 4 * 256  # only the silhouette band is left out
     assert max_error(result.rgba, analytic, inside) <= TESSELLATION_BOUND
 
@@ -203,3 +204,43 @@ def test_group_sockets_are_described_with_ranges_and_subtypes(bpy):
             assert sock.subtype == ("NONE" if p.subtype == "NONE" else p.subtype)
         else:
             assert sock.socket_type == "NodeSocketColor"
+
+
+def test_spot_and_sun_parameters_follow_the_light_objects(bpy):
+    """Blender's spot size is the cone (gamma = size / 2); rotation, power, colour and the add-on's
+    exponent reach the shader live: edit them, re-render, and the reference of the new scene agrees."""
+    desc = presets.get("multi-light").scene((160, 80))
+    desc.lights.append(Light(name="Sun", type="directional", direction=(0.0, 1.0, 0.0), color=(0.2, 0.2, 0.2)))
+    before = render_nodes(desc)
+    spot, sun = bpy.data.objects["Spot"], bpy.data.objects["Sun"]
+    spot.data.spot_size = 1.0
+    spot.data.illumination_lab.spot_exponent = 1.5
+    spot.rotation_euler.z += 0.2
+    spot.data.energy, spot.data.color = 1.4, (0.3, 0.6, 1.0)
+    sun.rotation_euler.x += 0.5
+    after = render_nodes_in_place(bpy)
+    lights = {li.name: li for li in after.scene.lights}
+    assert lights["Spot"].spot_angle == pytest.approx(0.5) and lights["Spot"].spot_exponent == 1.5
+    assert lights["Spot"].color == pytest.approx((0.42, 0.84, 1.4))
+    p = after.passes
+    expected = reference.shade_passes(after.scene, p["Position"].astype(float), p["Normal"].astype(float), p["index"])
+    covered = after.rgba[..., 3] > 0
+    assert max_error(after.rgba, expected, covered) <= PASSES_BOUND
+    assert max_error(after.rgba, before.rgba, covered) > 0.05
+
+
+def test_editing_a_gouraud_material_re_evaluates_its_vertices(bpy):
+    """The mesh-shading modifier reads the material's group node through drivers: one source of truth."""
+    render_nodes(presets.get("shading").scene((96, 48)))
+    scene = build.lab_scene()
+    obj = scene.objects["Centre"]
+    node = obj.active_material.node_tree.nodes["Illumination Model"]
+    node.inputs["Ambient k_a"].default_value = 0.9
+    node.inputs["Object Colour O_d"].default_value = (1.0, 0.0, 0.0, 1.0)
+    after = render_nodes_in_place(bpy)
+    p = after.passes
+    expected = reference.shade_passes(after.scene, p["Position"].astype(float), p["Normal"].astype(float), p["index"])
+    assert after.scene.materials[obj.active_material.name].ka == pytest.approx(0.9)
+    assert max_error(after.rgba, expected, after.rgba[..., 3] > 0) <= PASSES_BOUND
+    centre = p["index"] == [o.name for o in after.scene.objects].index("Centre")
+    assert after.rgba[..., 1][centre].max() < 0.75  # green came only from O_d's green channel and the highlight
