@@ -143,11 +143,15 @@ def _build_into(desc: Scene, scene, coll, created) -> None:
         created.append((materials[key], key))
     meshes = {}
     for index, ob in enumerate(desc.objects, start=1):
-        shape = (ob.segments, ob.rings, ob.radius)
+        shape = ("plane", ob.size) if ob.shape == "plane" else ("sphere", ob.segments, ob.rings, ob.radius)
         if shape not in meshes:
-            name = f"IL Sphere {ob.segments}x{ob.rings}"
-            meshes[shape] = mesh.sphere_mesh(name, ob.segments, ob.rings, ob.radius)
-            meshes[shape].materials.append(None)  # one slot, filled per object: spheres share the mesh
+            if ob.shape == "plane":
+                name = f"IL Plane {ob.size:g}"
+                meshes[shape] = mesh.plane_mesh(name, ob.size)
+            else:
+                name = f"IL Sphere {ob.segments}x{ob.rings}"
+                meshes[shape] = mesh.sphere_mesh(name, ob.segments, ob.rings, ob.radius)
+            meshes[shape].materials.append(None)  # one slot, filled per object: like shapes share the mesh
             created.append((meshes[shape], name))
         obj = _new(created, bpy.data.objects, ob.name, meshes[shape])
         coll.objects.link(obj)
@@ -159,7 +163,13 @@ def _build_into(desc: Scene, scene, coll, created) -> None:
         if ob.shape == "mesh":
             bind_mesh_shading(obj, shading, materials[ob.material], scene.camera)
         tag = getattr(obj, ATTRIBUTE)
-        tag.shape, tag.radius, tag.segments, tag.rings = ob.shape.upper(), ob.radius, ob.segments, ob.rings
+        tag.shape, tag.radius, tag.segments, tag.rings, tag.size = (
+            ob.shape.upper(),
+            ob.radius,
+            ob.segments,
+            ob.rings,
+            ob.size,
+        )
 
     world = scene.world or _new(created, bpy.data.worlds, "IL World")
     world.color = (0.0, 0.0, 0.0)

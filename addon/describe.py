@@ -88,6 +88,7 @@ def describe(scene: bpy.types.Scene) -> Scene:
                 radius=tag.radius * max(obj.matrix_world.to_scale()),
                 segments=tag.segments,
                 rings=tag.rings,
+                size=tag.size * max(obj.matrix_world.to_scale()),
             )
         )
     s = getattr(scene, ATTRIBUTE)

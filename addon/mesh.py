@@ -20,5 +20,12 @@ def mesh_from_arrays(name: str, poly: PolyMesh) -> bpy.types.Mesh:
     return mesh
 
 
+def plane_mesh(name: str, size: float) -> bpy.types.Mesh:
+    """A square of side `size` in its local XY plane, normal +Z."""
+    h = size / 2.0
+    verts = np.array([(-h, -h, 0.0), (h, -h, 0.0), (h, h, 0.0), (-h, h, 0.0)])
+    return mesh_from_arrays(name, PolyMesh(verts, np.array([4]), np.arange(4)))
+
+
 def sphere_mesh(name: str, segments: int, rings: int, radius: float = 1.0) -> bpy.types.Mesh:
     return mesh_from_arrays(name, uv_sphere(segments, rings, radius))

@@ -54,11 +54,13 @@ class ObjectSettings(bpy.types.PropertyGroup):
             ("NONE", "None", "Not built by Illumination Lab"),
             ("SPHERE", "Sphere", "An exact sphere, rendered as a fine mesh"),
             ("MESH", "Mesh", "The polygonal UV sphere itself (flat, Gouraud or Phong shading)"),
+            ("PLANE", "Plane", "A horizontal square"),
         ],
     )
     radius: bpy.props.FloatProperty(name="Radius", description="Radius of the analytic sphere", default=1.0, min=0.0)
     segments: bpy.props.IntProperty(name="Segments", description="Segments around the sphere's axis", default=0, min=0)
     rings: bpy.props.IntProperty(name="Rings", description="Rings from pole to pole", default=0, min=0)
+    size: bpy.props.FloatProperty(name="Size", description="Side of the square plane", default=10.0, min=0.0)
 
 
 CLASSES = (LightSettings, SceneSettings, ObjectSettings)

@@ -68,10 +68,19 @@ def phong_terms(N, L, V, Kd, Ks, n: float, diffuse: bool, specular: bool) -> np.
     return out
 
 
-def light_contribution(light: Light, P, N, V, m: Material, options: Options) -> np.ndarray:
+def object_colour(P: np.ndarray, m: Material) -> np.ndarray:
+    """O_d at each point: O_d, or O_d2 on the odd squares of a checker of side `checker` in world X, Y."""
+    Od = np.broadcast_to(np.asarray(m.Od, float), (*P.shape[:-1], 3))
+    if m.checker <= 0.0:
+        return Od
+    odd = (np.floor(P[..., 0:1] / m.checker) + np.floor(P[..., 1:2] / m.checker)) % 2.0
+    return Od + odd * (np.asarray(m.Od2, float) - Od)
+
+
+def light_contribution(light: Light, P, N, V, Kd, Ks, n: float, options: Options) -> np.ndarray:
     """f_at I_L (k_d O_d (N.L) + k_s O_s (R.V)^n) for one light, spot factor included (S7, S10, S12)."""
     L, d = light_vector(light, P)
-    c = phong_terms(N, L, V, np.multiply(m.kd, m.Od), np.multiply(m.ks, m.Os), m.n, options.diffuse, options.specular)
+    c = phong_terms(N, L, V, Kd, Ks, n, options.diffuse, options.specular)
     if light.type == "spot":
         c = c * spot_factor(light, L)
     if d is not None and options.attenuation:
@@ -89,13 +98,14 @@ def intensity(P, N, V, m: Material, lights: list[Light], ambient, options: Optio
     """I of S2-S10 at points P (..., 3) with normals N and view vectors V: k_i + ambient + the lights."""
     N, V = normalize(np.asarray(N, float)), normalize(np.asarray(V, float))
     P = np.asarray(P, float)
+    Od = object_colour(P, m)
     total = np.zeros((*P.shape[:-1], 3))
     if options.intrinsic:
         total = total + m.ki
     if options.ambient:
-        total = total + np.multiply(ambient, np.multiply(m.ka, m.Od))
+        total = total + np.multiply(ambient, m.ka * Od)
     for light in lights:
-        total = total + light_contribution(light, P, N, V, m, options)
+        total = total + light_contribution(light, P, N, V, m.kd * Od, np.multiply(m.ks, m.Os), m.n, options)
     return total
 
 

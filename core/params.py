@@ -43,6 +43,24 @@ MATERIAL = _table(
         "COLOR",
     ),
     Param("ki", "Intrinsic k_i", 0.0, 0.0, 1.0, "Intrinsic intensity k_i, the object's own grey level (S2)", "FACTOR"),
+    Param(
+        "checker",
+        "Checker Size",
+        0.0,
+        0.0,
+        1.0e3,
+        "Side of checker squares in world X and Y; 0 is no checker",
+        "DISTANCE",
+    ),
+    Param("Od2", "Checker Colour", (0.1, 0.1, 0.1), 0.0, 1.0, "O_d of the odd checker squares", "COLOR"),
+    # Ray tracing only (S17-S18): the local model ignores them; they live here so one node holds them all.
+    Param("kr", "Reflection k_r", 0.0, 0.0, 1.0, "Weight of the mirror ray, S18's K_s (ray tracing only)", "FACTOR"),
+    Param(
+        "kt", "Transmission k_t", 0.0, 0.0, 1.0, "Weight of the refracted ray, S18's K_t (ray tracing only)", "FACTOR"
+    ),
+    Param(
+        "ior", "Index of Refraction", 1.5, 1.0, 3.0, "Relative index of refraction for Snell's law (ray tracing only)"
+    ),
 )
 
 # Per light, beyond what the Blender light itself holds (location, direction, colour, power, spot size).
@@ -106,8 +124,9 @@ SATURATION_HELP = {
 }
 
 LIGHT_TYPES = ("point", "directional", "spot")
-# "sphere": an exact sphere (Blender renders a fine mesh of it); "mesh": the polygonal UV sphere itself.
-SHAPES = ("sphere", "mesh")
+# "sphere": an exact sphere (Blender renders a fine mesh of it); "mesh": the polygonal UV sphere itself;
+# "plane": a horizontal square (normal +Z) of side `size`.
+SHAPES = ("sphere", "mesh", "plane")
 # S13-S15; flat and Gouraud shade polygons, so they need shape "mesh".
 SHADINGS = ("phong", "gouraud", "flat")
 SHADING_HELP = {

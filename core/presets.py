@@ -11,6 +11,8 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import numpy as np
+
 from .scene import Camera, Fog, Light, Material, Object, Options, Scene
 
 DEFAULT_RESOLUTION = (512, 256)
@@ -31,6 +33,21 @@ def front_camera(resolution: tuple[int, int], distance: float = 10.0) -> Camera:
         type="PERSP",
         fov_x=2.0 * math.atan(0.4),
         resolution=tuple(resolution),
+    )
+
+
+def look_at(location, target, resolution: tuple[int, int], fov_x: float = 2.0 * math.atan(0.4)) -> Camera:
+    """A perspective camera at `location` looking at `target`, its up vector in the world's X-Z plane."""
+    loc = np.asarray(location, float)
+    back = loc - np.asarray(target, float)
+    back /= np.linalg.norm(back)
+    right = np.cross((0.0, 0.0, 1.0), back)
+    right /= np.linalg.norm(right)
+    up = np.cross(back, right)
+    m = np.eye(4)
+    m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = right, up, back, loc
+    return Camera(
+        matrix_world=tuple(tuple(float(x) for x in row) for row in m), fov_x=fov_x, resolution=tuple(resolution)
     )
 
 
@@ -183,6 +200,20 @@ def _shading(res):
     return three_spheres(res, mats, [slide_light(0.8)], (0.5,) * 3, PHONG, shape="mesh", tessellation=LOW_POLY)
 
 
+# S16: spheres above a checkered ground, seen from above so their shadows show in the ray-traced paths.
+GROUND = Material(ka=0.3, kd=0.8, ks=0.0, Od=(0.85, 0.85, 0.85), checker=1.0, Od2=(0.35, 0.35, 0.35))
+
+
+def _shadows(res):
+    colours = ((0.9, 0.3, 0.2), (0.3, 0.8, 0.3), (0.3, 0.4, 0.9))
+    mats = [Material(ka=0.3, kd=0.6, ks=0.4, n=20.0, Od=c) for c in colours]
+    desc = three_spheres(res, mats, [slide_light(1.0)], (0.4,) * 3, PHONG)
+    desc.camera = look_at((0.0, -11.0, 4.5), (0.0, 0.0, -0.6), res)
+    desc.materials["ground"] = GROUND
+    desc.objects.append(Object(name="Ground", material="ground", shape="plane", center=(0.0, 0.0, -1.25), size=14.0))
+    return desc
+
+
 PRESETS: dict[str, Preset] = {
     p.name: p
     for p in (
@@ -255,6 +286,13 @@ PRESETS: dict[str, Preset] = {
             "Flat / Gouraud / Phong",
             "F4: one 12 x 6 polygon sphere, shaded flat (S13), Gouraud (S14) and Phong (S15)",
             _shading,
+        ),
+        Preset(
+            "shadows",
+            "S16",
+            "Spheres over a ground plane",
+            "S16: three spheres above a checkered plane; the local model casts no shadow",
+            _shadows,
         ),
     )
 }

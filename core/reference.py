@@ -5,10 +5,11 @@ Two modes, so that node arithmetic and tessellation error are measured apart:
 - `shade_passes(scene, P, N, index)`: the same formulas evaluated on Blender's own Position, Normal
   and object-index passes, i.e. on exactly the points (and, for spheres, normals) the shader saw.
 
-A "mesh" object is the polygonal UV sphere of core.mesh, shaded per its material's model: flat (S13,
-the model at each face centre with the face normal), Gouraud (S14, the model at each vertex with the
-S14 vertex normal, intensities interpolated barycentrically) or Phong (S15, S14 normals interpolated
-and renormalised per pixel). Fog and saturation then apply per pixel, as in the shader.
+A "plane" is an exact horizontal square, the same in Blender. A "mesh" object is the polygonal UV
+sphere of core.mesh, shaded per its material's model: flat (S13, the model at each face centre with
+the face normal), Gouraud (S14, the model at each vertex with the S14 vertex normal, intensities
+interpolated barycentrically) or Phong (S15, S14 normals interpolated and renormalised per pixel).
+Fog and saturation then apply per pixel, as in the shader.
 """
 
 from __future__ import annotations
@@ -50,6 +51,16 @@ def _sphere_hits(ob: Object, origins, dirs, near):
     return np.where(disc >= 0.0, t, np.inf)
 
 
+def _plane_hits(ob: Object, origins, dirs, near):
+    """The square of side `size` in the plane z = center z."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (ob.center[2] - origins[..., 2]) / dirs[..., 2]
+    hit = origins + dirs * np.where(np.isfinite(t), t, 0.0)[..., None]
+    half = ob.size / 2.0
+    inside = (np.abs(hit[..., 0] - ob.center[0]) <= half) & (np.abs(hit[..., 1] - ob.center[1]) <= half)
+    return np.where(inside & np.isfinite(t) & (t > near), t, np.inf)
+
+
 def geometry(scene: Scene) -> dict[str, np.ndarray]:
     """What the camera sees: hit points P, normals N facing the viewer, object index (-1: background),
     and for polygon meshes the triangle hit and its barycentric (u, v)."""
@@ -59,7 +70,8 @@ def geometry(scene: Scene) -> dict[str, np.ndarray]:
     best_t, index = np.full(shape, np.inf), np.full(shape, -1)
     tri, uv = np.full(shape, -1), np.zeros((*shape, 2))
     for k, ob in enumerate(scene.objects):
-        t, tk, uvk = _sphere_hits(ob, origins, dirs, near), None, None
+        hits = _plane_hits if ob.shape == "plane" else _sphere_hits
+        t, tk, uvk = hits(ob, origins, dirs, near), None, None
         if ob.shape == "mesh":  # its vertices lie on the sphere: only rays that hit the sphere can hit it
             bound = np.isfinite(_sphere_hits(ob, origins, dirs, np.zeros(shape)))
             t, tk, uvk = np.full(shape, np.inf), np.full(shape, -1), np.zeros((*shape, 2))
@@ -73,7 +85,10 @@ def geometry(scene: Scene) -> dict[str, np.ndarray]:
     N = np.zeros_like(P)
     for k, ob in enumerate(scene.objects):
         mask = index == k
-        N[mask] = (P[mask] - np.asarray(ob.center, float)) / ob.radius if ob.shape == "sphere" else 0.0
+        if ob.shape == "sphere":
+            N[mask] = (P[mask] - np.asarray(ob.center, float)) / ob.radius
+        elif ob.shape == "plane":
+            N[mask] = (0.0, 0.0, 1.0)
     N = np.where(np.sum(N * dirs, axis=-1, keepdims=True) > 0.0, -N, N)  # back faces face the viewer
     return {"P": P, "N": N, "index": index, "tri": tri, "uv": uv}
 

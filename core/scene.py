@@ -46,6 +46,11 @@ class Material:
     Od: Vec3 = P.MATERIAL["Od"].default
     Os: Vec3 = P.MATERIAL["Os"].default
     ki: float = P.MATERIAL["ki"].default
+    checker: float = P.MATERIAL["checker"].default
+    Od2: Vec3 = P.MATERIAL["Od2"].default
+    kr: float = P.MATERIAL["kr"].default
+    kt: float = P.MATERIAL["kt"].default
+    ior: float = P.MATERIAL["ior"].default
     shading: str = "phong"
 
 
@@ -58,6 +63,7 @@ class Object:
     radius: float = 1.0
     segments: int = 256  # tessellation: of the Blender mesh only for a sphere, of both for a mesh
     rings: int = 128
+    size: float = 10.0  # side of a plane
 
 
 @dataclass
@@ -132,8 +138,8 @@ class Scene:
                     f"objects[{i}]: a mesh of {o.segments} x {o.rings} = {o.segments * o.rings} faces; at most "
                     f"{MESH_FACES} (the reference ray-casts every polygon)"
                 )
-            if shapes.setdefault(o.material, o.shape) != o.shape:
-                raise SceneError(f"objects[{i}]: material {o.material!r} is used by both a sphere and a mesh")
+            if (shapes.setdefault(o.material, o.shape) == "mesh") != (o.shape == "mesh"):
+                raise SceneError(f"objects[{i}]: material {o.material!r} is used by both a mesh and a {o.shape}")
         lights = [_light(li, f"lights[{i}]") for i, li in enumerate(_list(d.get("lights", []), "lights"))]
         return cls(
             camera=_camera(d.get("camera"), "camera"),
@@ -224,7 +230,7 @@ def _material(v: object, where: str) -> Material:
 
 def _object(v: object, where: str, materials: dict[str, Material]) -> Object:
     d = _mapping(v, where)
-    _known(d, {"name", "material", "shape", "center", "radius", "segments", "rings"}, where)
+    _known(d, {"name", "material", "shape", "center", "radius", "segments", "rings", "size"}, where)
     name = d.get("name")
     if not isinstance(name, str) or not name or len(name) > 60:
         raise SceneError(f"{where}.name: expected a non-empty string of at most 60 characters, got {_show(name)}")
@@ -239,6 +245,7 @@ def _object(v: object, where: str, materials: dict[str, Material]) -> Object:
         radius=_num(d.get("radius", 1.0), f"{where}.radius", 1.0e-4, 1.0e4),
         segments=_int(d.get("segments", 256), f"{where}.segments", 3, 4096),
         rings=_int(d.get("rings", 128), f"{where}.rings", 2, 2048),
+        size=_num(d.get("size", 10.0), f"{where}.size", 1.0e-4, 1.0e5),
     )
 
 

@@ -30,6 +30,15 @@ def phong_terms(g: Graph, N, L, V, Kd, Ks, n, diffuse: Value = 1.0, specular: Va
     return out
 
 
+def checker(g: Graph, P, Od, Od2, size):
+    """O_d, or O_d2 on the odd squares of side `size` in world X, Y; size 0 divides to 0: no checker."""
+    xyz = g.node("ShaderNodeSeparateXYZ", "P x, y")
+    g.feed(xyz.inputs[0], P)
+    cells = [g.math("FLOOR", g.math("DIVIDE", xyz.outputs[axis], size)) for axis in ("X", "Y")]
+    odd = g.math("FLOORED_MODULO", g.math("ADD", *cells), 2.0, label="odd square")
+    return g.mix(odd, Od, Od2, label="O_d (checker)")
+
+
 def attenuation(g: Graph, d, c1, c2, c3, enabled: Value = 1.0):
     """S7: f_at = min(1/(c1 + c2 d + c3 d^2), 1) as 1 / max(q, 1); enabled = 0 gives f_at = 1."""
     q = g.math("MULTIPLY_ADD", d, g.math("MULTIPLY_ADD", d, c3, c2, label="c2 + c3 d"), c1, label="c1 + c2 d + c3 d²")

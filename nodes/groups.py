@@ -227,7 +227,8 @@ def _scene_values(g: Graph, tree, scene) -> dict:
 
 def _intensity(g: Graph, tree_type: str, env: dict, m: dict, P_, N, V):
     """I of S2-S10 at the points P_ with normals N and view vectors V, for material sockets m."""
-    Kd = g.scale(m["Od"], m["kd"], label="k_d O_d")
+    Od = formulas.checker(g, P_, m["Od"], m["Od2"], m["checker"])
+    Kd = g.scale(Od, m["kd"], label="k_d O_d")
     Ks = g.scale(m["Os"], m["ks"], label="k_s O_s")
     rig = g.group(bpy.data.node_groups[named(LIGHTS, tree_type)], "Σ lights (S10)")
     for name, value in (
@@ -243,7 +244,7 @@ def _intensity(g: Graph, tree_type: str, env: dict, m: dict, P_, N, V):
     ):
         g.feed(rig.inputs[name], value)
     intrinsic = g.scale(ONE, g.mul(m["ki"], env["intrinsic"]), label="k_i (S2)")
-    ambient = g.scale(g.vmul(env["ambient_light"], m["Od"]), g.mul(m["ka"], env["ambient"]), label="I_a k_a O_d (S3)")
+    ambient = g.scale(g.vmul(env["ambient_light"], Od), g.mul(m["ka"], env["ambient"]), label="I_a k_a O_d (S3)")
     return g.vadd(g.vadd(intrinsic, ambient, label="k_i + ambient"), rig.outputs["Color"], label="I (S10)")
 
 
