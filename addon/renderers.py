@@ -7,6 +7,7 @@ sample scripts) work without bpy for the reference alone.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -56,4 +57,19 @@ def render_nodes(desc: Scene) -> Result:
     return Result(passes.pop("rgba"), describe.describe(scene), {"build": built, "render": seconds}, settings, passes)
 
 
-RENDERERS = {"nodes": render_nodes, "reference": render_reference}
+@dataclass(frozen=True)
+class Renderer:
+    name: str
+    summary: str
+    run: Callable[..., Result]  # run(desc, **options) -> Result
+    needs_blender: bool
+    options: tuple[str, ...] = ()  # keyword options run() accepts, e.g. "spp", "depth"
+
+
+RENDERERS: dict[str, Renderer] = {
+    r.name: r
+    for r in (
+        Renderer("nodes", "the slide node groups on Cycles' exact emission path", render_nodes, True),
+        Renderer("reference", "the numpy reference: exact spheres, planes and polygons", render_reference, False),
+    )
+}

@@ -20,8 +20,11 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import lab
 
-RENDERERS = ("nodes", "reference")
-BLENDER_RENDERERS = {"nodes"}
+PACKAGE = lab.load()
+from illumination_lab.addon.renderers import RENDERERS  # noqa: E402  (importing it needs no bpy)
+
+
+RENDER_OPTIONS = {"spp": "samples per pixel", "depth": "ray depth"}
 
 
 class Parser(argparse.ArgumentParser):
@@ -33,9 +36,11 @@ def arguments(argv: list[str]) -> argparse.Namespace:
     parser = Parser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--preset", help="slide scene to render (see --list)")
     parser.add_argument("--scene", type=Path, help="render a scene description JSON instead of a preset")
-    parser.add_argument("--renderer", default="nodes", choices=RENDERERS, help="render path (default: nodes)")
+    parser.add_argument("--renderer", default="nodes", choices=list(RENDERERS), help="render path (default: nodes)")
     parser.add_argument("--size", nargs=2, type=int, metavar=("W", "H"), help="resolution (default: the preset's)")
     parser.add_argument("--saturation", choices=("clamp", "normalize", "none"), help="override the scene's (S11)")
+    for option, meaning in RENDER_OPTIONS.items():
+        parser.add_argument(f"--{option}", type=int, help=f"{meaning} (renderers that take it)")
     parser.add_argument("--out", type=Path, help="output image, .exr")
     parser.add_argument("--list", action="store_true", help="print the presets and exit")
     args = parser.parse_args(argv)
@@ -47,6 +52,15 @@ def arguments(argv: list[str]) -> argparse.Namespace:
         parser.error(f"--size {args.size[0]} {args.size[1]}: width and height must be in [1, 8192]")
     if args.out is None or args.out.suffix.lower() != ".exr":
         parser.error(f"--out {args.out}: give an output path ending in .exr")
+    for option in RENDER_OPTIONS:
+        value = getattr(args, option)
+        if value is not None and option not in RENDERERS[args.renderer].options:
+            takers = [r for r, spec in RENDERERS.items() if option in spec.options]
+            parser.error(
+                f"--{option} does not apply to renderer {args.renderer!r} (only to: {', '.join(takers) or 'none'})"
+            )
+        if value is not None and not 1 <= value <= 4096:
+            parser.error(f"--{option} {value}: allowed [1, 4096]")
     folder = args.out.resolve().parent
     if not folder.is_dir() or not os.access(folder, os.W_OK):
         parser.error(f"--out {args.out}: folder {folder} does not exist or is not writable")
@@ -75,7 +89,6 @@ def scene_from_args(args):
 
 def main(argv: list[str]) -> int:
     args = arguments(argv)
-    pkg = lab.load()
     if args.list:
         from illumination_lab.core.presets import PRESETS
 
@@ -85,15 +98,16 @@ def main(argv: list[str]) -> int:
     desc = scene_from_args(args)
     if args.saturation:
         desc.options.saturation = args.saturation
-    if args.renderer in BLENDER_RENDERERS:
+    renderer = RENDERERS[args.renderer]
+    if renderer.needs_blender:
         import bpy
 
         bpy.ops.wm.read_factory_settings(use_empty=True)
-        pkg.register()
-    from illumination_lab.addon.renderers import RENDERERS as PATHS
+        PACKAGE.register()
     from illumination_lab.core import exr
 
-    result = PATHS[args.renderer](desc)
+    options = {k: getattr(args, k) for k in RENDER_OPTIONS if getattr(args, k) is not None}
+    result = renderer.run(desc, **options)
     record = {
         **result.scene.to_dict(),
         "preset": args.preset,
