@@ -23,7 +23,6 @@ import lab
 PACKAGE = lab.load()
 from illumination_lab.addon.renderers import RENDERERS  # noqa: E402  (importing it needs no bpy)
 
-
 RENDER_OPTIONS = {"spp": "samples per pixel", "depth": "ray depth"}
 
 
