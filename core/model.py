@@ -94,8 +94,11 @@ def fog_amount(Z: np.ndarray, fog: Fog) -> np.ndarray:
     return np.clip(fog.s_a + t * (fog.s_b - fog.s_a), 0.0, 1.0)
 
 
-def intensity(P, N, V, m: Material, lights: list[Light], ambient, options: Options) -> np.ndarray:
-    """I of S2-S10 at points P (..., 3) with normals N and view vectors V: k_i + ambient + the lights."""
+def intensity(P, N, V, m: Material, lights: list[Light], ambient, options: Options, visible=None) -> np.ndarray:
+    """I of S2-S10 at points P (..., 3) with normals N and view vectors V: k_i + ambient + the lights.
+
+    `visible`, if given, holds per light a (..., 1) blocking factor (S16) that scales its contribution.
+    """
     N, V = normalize(np.asarray(N, float)), normalize(np.asarray(V, float))
     P = np.asarray(P, float)
     Od = object_colour(P, m)
@@ -104,8 +107,9 @@ def intensity(P, N, V, m: Material, lights: list[Light], ambient, options: Optio
         total = total + m.ki
     if options.ambient:
         total = total + np.multiply(ambient, m.ka * Od)
-    for light in lights:
-        total = total + light_contribution(light, P, N, V, m.kd * Od, np.multiply(m.ks, m.Os), m.n, options)
+    for i, light in enumerate(lights):
+        c = light_contribution(light, P, N, V, m.kd * Od, np.multiply(m.ks, m.Os), m.n, options)
+        total = total + (c if visible is None else c * visible[i])
     return total
 
 

@@ -23,6 +23,8 @@ from .camera import frame, primary_rays, view_vectors
 from .mesh import PolyMesh, intersect, uv_sphere
 from .scene import Object, Scene
 
+SHADOW_OFFSET = 1.0e-4  # scene units along the normal where shadow rays start (the slides' "acne", S17)
+
 
 @cache
 def _mesh(segments: int, rings: int, radius: float, center: tuple) -> PolyMesh:
@@ -61,12 +63,11 @@ def _plane_hits(ob: Object, origins, dirs, near):
     return np.where(inside & np.isfinite(t) & (t > near), t, np.inf)
 
 
-def geometry(scene: Scene) -> dict[str, np.ndarray]:
-    """What the camera sees: hit points P, normals N facing the viewer, object index (-1: background),
-    and for polygon meshes the triangle hit and its barycentric (u, v)."""
-    origins, dirs = primary_rays(scene.camera)
+def nearest_hit(scene: Scene, origins: np.ndarray, dirs: np.ndarray, near) -> dict[str, np.ndarray]:
+    """The nearest object each ray (..., 3) meets beyond distance `near`: distance t (inf on a miss),
+    object index (-1 on a miss), and for polygon meshes the triangle and its barycentric (u, v)."""
     shape = dirs.shape[:-1]
-    near = _near(scene, dirs)
+    near = np.broadcast_to(np.asarray(near, float), shape)
     best_t, index = np.full(shape, np.inf), np.full(shape, -1)
     tri, uv = np.full(shape, -1), np.zeros((*shape, 2))
     for k, ob in enumerate(scene.objects):
@@ -80,8 +81,16 @@ def geometry(scene: Scene) -> dict[str, np.ndarray]:
         best_t, index = np.where(closer, t, best_t), np.where(closer, k, index)
         if tk is not None:
             tri, uv = np.where(closer, tk, tri), np.where(closer[..., None], uvk, uv)
-    hit = index >= 0
-    P = origins + dirs * np.where(hit, best_t, 0.0)[..., None]
+    return {"t": best_t, "index": index, "tri": tri, "uv": uv}
+
+
+def geometry(scene: Scene) -> dict[str, np.ndarray]:
+    """What the camera sees: hit points P, normals N facing the viewer, object index (-1: background),
+    and for polygon meshes the triangle hit and its barycentric (u, v)."""
+    origins, dirs = primary_rays(scene.camera)
+    hit = nearest_hit(scene, origins, dirs, _near(scene, dirs))
+    index = hit["index"]
+    P = origins + dirs * np.where(index >= 0, hit["t"], 0.0)[..., None]
     N = np.zeros_like(P)
     for k, ob in enumerate(scene.objects):
         mask = index == k
@@ -90,7 +99,26 @@ def geometry(scene: Scene) -> dict[str, np.ndarray]:
         elif ob.shape == "plane":
             N[mask] = (0.0, 0.0, 1.0)
     N = np.where(np.sum(N * dirs, axis=-1, keepdims=True) > 0.0, -N, N)  # back faces face the viewer
-    return {"P": P, "N": N, "index": index, "tri": tri, "uv": uv}
+    return {"P": P, "N": N, "index": index, "tri": hit["tri"], "uv": hit["uv"]}
+
+
+def visibility(scene: Scene, P: np.ndarray, N: np.ndarray, light) -> np.ndarray:
+    """S16's blocking factor: 1 where the light is visible from P, else 0, as (..., 1).
+
+    The shadow ray starts SHADOW_OFFSET along the normal (facing the viewer), so a surface never
+    shadows itself through rounding ("shadow acne", S17), and ends at the light (point, spot) or
+    never (directional).
+    """
+    start = P + SHADOW_OFFSET * N
+    if light.type == "directional":
+        dirs = np.broadcast_to(model.normalize(-np.asarray(light.direction, float)), P.shape)
+        reach = np.full(P.shape[:-1], np.inf)
+    else:
+        to_light = np.asarray(light.location, float) - start
+        reach = np.linalg.norm(to_light, axis=-1)
+        dirs = model.normalize(to_light)
+    blocked = nearest_hit(scene, start, np.ascontiguousarray(dirs), 0.0)["t"] < reach
+    return (~blocked)[..., None].astype(float)
 
 
 def locate(scene: Scene, poly: PolyMesh, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -106,8 +134,12 @@ def locate(scene: Scene, poly: PolyMesh, P: np.ndarray) -> tuple[np.ndarray, np.
     return tri, uv
 
 
-def _mesh_intensity(scene: Scene, ob: Object, P, tri, uv) -> np.ndarray:
-    """I at points P on a polygon mesh, per its material's shading model (S13-S15)."""
+def _mesh_intensity(scene: Scene, ob: Object, P, tri, uv, shadows: bool = False) -> np.ndarray:
+    """I at points P on a polygon mesh, per its material's shading model (S13-S15).
+
+    Only Phong shading can take shadows: flat and Gouraud sum the lights per face or vertex, before
+    any per-pixel blocking factor could apply, so they stay unshadowed.
+    """
     m, cam, args = scene.materials[ob.material], scene.camera, (scene.lights, scene.ambient, scene.options)
     poly = polygon_mesh(ob)
     tris, owner = poly.triangles
@@ -120,10 +152,12 @@ def _mesh_intensity(scene: Scene, ob: Object, P, tri, uv) -> np.ndarray:
         vertex = model.intensity(poly.verts, poly.vertex_normals, view_vectors(cam, poly.verts)[0], m, *args)
         return np.sum(w * vertex[corners], axis=1)
     N = model.normalize(np.sum(w * poly.vertex_normals[corners], axis=1))
-    return model.intensity(P, N, view_vectors(cam, P)[0], m, *args)
+    V = view_vectors(cam, P)[0]
+    seen = [visibility(scene, P, N, li) for li in scene.lights] if shadows else None
+    return model.intensity(P, N, V, m, *args, seen)
 
 
-def _shade(scene: Scene, P, N, index, tri=None, uv=None) -> np.ndarray:
+def _shade(scene: Scene, P, N, index, tri=None, uv=None, shadows: bool = False) -> np.ndarray:
     rgba = np.zeros((*P.shape[:-1], 4), np.float32)
     V, Z = view_vectors(scene.camera, P)
     for k, ob in enumerate(scene.objects):
@@ -136,22 +170,24 @@ def _shade(scene: Scene, P, N, index, tri=None, uv=None) -> np.ndarray:
                 tk, uvk = locate(scene, polygon_mesh(ob), P[mask])
             else:
                 tk, uvk = tri[mask], uv[mask]
-            I = _mesh_intensity(scene, ob, P[mask], tk, uvk)
+            I = _mesh_intensity(scene, ob, P[mask], tk, uvk, shadows)
         else:
-            I = model.intensity(P[mask], N[mask], V[mask], m, scene.lights, scene.ambient, scene.options)
+            seen = [visibility(scene, P[mask], N[mask], li) for li in scene.lights] if shadows else None
+            I = model.intensity(P[mask], N[mask], V[mask], m, scene.lights, scene.ambient, scene.options, seen)
         rgba[mask, :3] = model.finish(I, Z[mask], scene.fog, scene.options)
         rgba[mask, 3] = 1.0
     return model.normalize_image(rgba) if scene.options.saturation == "normalize" else rgba
 
 
-def shade_passes(scene: Scene, P: np.ndarray, N: np.ndarray, index: np.ndarray) -> np.ndarray:
+def shade_passes(scene: Scene, P: np.ndarray, N: np.ndarray, index: np.ndarray, shadows: bool = False) -> np.ndarray:
     """RGBA float32 (H, W, 4): the local model at Blender's points P (normals N for spheres); index -1 is
     background. Saturation is applied as the scene says: clamped per point, or normalised over the image.
+    With `shadows`, each light counts only where a shadow ray reaches it (S16, Whitted depth 1).
     """
-    return _shade(scene, P, N, index)
+    return _shade(scene, P, N, index, shadows=shadows)
 
 
-def render(scene: Scene) -> np.ndarray:
-    """The reference image, RGBA float32 (H, W, 4)."""
+def render(scene: Scene, shadows: bool = False) -> np.ndarray:
+    """The reference image, RGBA float32 (H, W, 4); with `shadows`, the local model with shadow rays."""
     g = geometry(scene)
-    return _shade(scene, g["P"], g["N"], g["index"], g["tri"], g["uv"])
+    return _shade(scene, g["P"], g["N"], g["index"], g["tri"], g["uv"], shadows)

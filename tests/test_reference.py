@@ -71,3 +71,34 @@ def test_every_preset_is_finite_and_in_range(name):
     assert np.isfinite(rgba).all()
     assert rgba.min() >= 0.0 and rgba[..., :3].max() <= 1.0
     assert (rgba[..., 3] > 0).sum() > 0.1 * rgba[..., 3].size
+
+
+def test_shadow_rays_block_exactly_the_analytic_shadow():
+    """A unit sphere at the origin, a light straight above at z = 5: ground points at z = -2 are shadowed
+    iff their line to the light passes within 1 of the centre (closed form), and a directional light
+    from +Z shadows exactly the disc of radius 1 below the sphere."""
+    from illumination_lab.core.scene import Light
+
+    desc = one_sphere()
+    xs = np.linspace(-3.0, 3.0, 241)
+    P = np.stack([xs, np.zeros_like(xs), np.full_like(xs, -2.0)], -1)
+    N = np.tile([0.0, 0.0, 1.0], (len(xs), 1))
+    point = Light(name="P", location=(0.0, 0.0, 5.0))
+    seen = reference.visibility(desc, P, N, point)[:, 0]
+    # Distance from the centre to the line through (x, 0, -2) and (0, 0, 5).
+    dist = np.abs(xs * 5.0) / np.hypot(xs, 7.0)
+    np.testing.assert_array_equal(seen == 0, dist < 1.0)
+    sun = Light(name="S", type="directional", direction=(0.0, 0.0, -1.0))
+    np.testing.assert_array_equal(reference.visibility(desc, P, N, sun)[:, 0] == 0, np.abs(xs) < 1.0)
+
+
+def test_the_lit_side_of_a_sphere_never_shadows_itself():
+    from illumination_lab.core.scene import Light
+
+    desc = one_sphere((129, 129))
+    g = reference.geometry(desc)
+    hit = g["index"] >= 0
+    light = Light(name="L", location=(2.0, -2.0, 2.0))
+    seen = reference.visibility(desc, g["P"][hit], g["N"][hit], light)[:, 0]
+    lit = np.sum(g["N"][hit] * (np.array(light.location) - g["P"][hit]), -1) > 0
+    assert lit.sum() > 1000 and seen[lit].min() == 1.0
