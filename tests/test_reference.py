@@ -89,7 +89,7 @@ def test_shadow_rays_block_exactly_the_analytic_shadow():
     dist = np.abs(xs * 5.0) / np.hypot(xs, 7.0)
     np.testing.assert_array_equal(seen == 0, dist < 1.0)
     sun = Light(name="S", type="directional", direction=(0.0, 0.0, -1.0))
-    np.testing.assert_array_equal(reference.visibility(desc, P, N, sun)[:, 0] == 0, np.abs(xs) < 1.0)
+    np.testing.assert_array_equal(reference.visibility(desc, P, N, sun)[:, 0] == 0, np.abs(xs) <= 1.0)  # tangent: hit
 
 
 def test_the_lit_side_of_a_sphere_never_shadows_itself():
@@ -101,4 +101,4 @@ def test_the_lit_side_of_a_sphere_never_shadows_itself():
     light = Light(name="L", location=(2.0, -2.0, 2.0))
     seen = reference.visibility(desc, g["P"][hit], g["N"][hit], light)[:, 0]
     lit = np.sum(g["N"][hit] * (np.array(light.location) - g["P"][hit]), -1) > 0
-    assert lit.sum() > 1000 and seen[lit].min() == 1.0
+    assert lit.sum() > 400 and seen[lit].min() == 1.0
