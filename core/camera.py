@@ -20,20 +20,24 @@ def frame(camera: Camera) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return m[:3, 3], rot, -rot[:, 2]
 
 
-def pixel_grid(camera: Camera) -> tuple[np.ndarray, np.ndarray]:
-    """Frame coordinates (x right, y up) of each pixel centre, in units of the half-width, each (H, W)."""
+def pixel_grid(camera: Camera, offset=(0.5, 0.5)) -> tuple[np.ndarray, np.ndarray]:
+    """Frame coordinates (x right, y up) of each pixel's sample, in units of the half-width, each (H, W).
+
+    `offset` (dx, dy) places the sample inside its pixel, in pixels from the pixel's top-left corner
+    (the centre by default); each may be an array broadcasting to (..., H, W), e.g. sub-pixel samples.
+    """
     w, h = camera.resolution
-    i = np.arange(w) + 0.5
-    j = np.arange(h) + 0.5
-    x = 2.0 * i[None, :] / w - 1.0
-    y = (1.0 - 2.0 * j[:, None] / h) * (h / w)
+    i = np.arange(w)[None, :] + offset[0]
+    j = np.arange(h)[:, None] + offset[1]
+    x = 2.0 * i / w - 1.0
+    y = (1.0 - 2.0 * j / h) * (h / w)
     return np.broadcast_arrays(x, y)
 
 
-def primary_rays(camera: Camera) -> tuple[np.ndarray, np.ndarray]:
-    """Ray origins and unit directions, each (H, W, 3)."""
+def primary_rays(camera: Camera, offset=(0.5, 0.5)) -> tuple[np.ndarray, np.ndarray]:
+    """Ray origins and unit directions, each (H, W, 3) (or (..., H, W, 3) for an array `offset`)."""
     loc, rot, forward = frame(camera)
-    x, y = pixel_grid(camera)
+    x, y = pixel_grid(camera, offset)
     if camera.type == "ORTHO":
         half = camera.ortho_scale / 2.0
         local = np.stack([x * half, y * half, np.zeros_like(x)], axis=-1)
