@@ -102,14 +102,14 @@ def geometry(scene: Scene) -> dict[str, np.ndarray]:
     return {"P": P, "N": N, "index": index, "tri": hit["tri"], "uv": hit["uv"]}
 
 
-def visibility(scene: Scene, P: np.ndarray, N: np.ndarray, light) -> np.ndarray:
+def visibility(scene: Scene, P: np.ndarray, N: np.ndarray, light, offset: float = SHADOW_OFFSET) -> np.ndarray:
     """S16's blocking factor: 1 where the light is visible from P, else 0, as (..., 1).
 
     The shadow ray starts SHADOW_OFFSET along the normal (facing the viewer), so a surface never
     shadows itself through rounding ("shadow acne", S17), and ends at the light (point, spot) or
-    never (directional).
+    never (directional). A caller may pass its own `offset` (core.whitted scales it to the scene).
     """
-    start = P + SHADOW_OFFSET * N
+    start = P + offset * N
     if light.type == "directional":
         dirs = np.broadcast_to(model.normalize(-np.asarray(light.direction, float)), P.shape)
         reach = np.full(P.shape[:-1], np.inf)
