@@ -214,6 +214,52 @@ def _shadows(res):
     return desc
 
 
+# F5 (S17-S18): Whitted's figure: a mirror, a glass and a diffuse sphere on the checkered ground. k_r,
+# k_t and ior are what the ray tracers read; the local model (node path, reference) ignores them.
+# Highlights stay at n = 40, the presets' largest: float32 rounding in the node path grows with n.
+MIRROR = Material(ka=0.05, kd=0.05, ks=0.6, n=40.0, Od=(0.9, 0.9, 0.9), kr=0.85)
+GLASS = Material(ka=0.02, kd=0.0, ks=0.7, n=40.0, Od=(1.0, 1.0, 1.0), kr=0.1, kt=0.85, ior=1.5)
+MATTE = Material(ka=0.3, kd=0.7, ks=0.3, n=20.0, Od=(0.9, 0.3, 0.2))
+WHITTED_LIGHT = Light(name="Light", location=(3.0, -5.0, 6.0), color=(1.0, 1.0, 1.0))
+
+
+def _whitted(res):
+    return Scene(
+        camera=look_at((0.0, -9.0, 3.0), (0.0, 0.0, -0.4), res),
+        objects=[
+            Object(name="Mirror", material="mirror", center=(-2.3, 1.2, 0.0)),
+            Object(name="Glass", material="glass", center=(0.2, -1.6, 0.0)),
+            Object(name="Matte", material="matte", center=(2.4, 1.0, 0.0)),
+            Object(name="Ground", material="ground", shape="plane", center=(0.0, 0.0, -1.0), size=16.0),
+        ],
+        materials={"mirror": MIRROR, "glass": GLASS, "matte": MATTE, "ground": GROUND},
+        lights=[WHITTED_LIGHT],
+        ambient=(0.3, 0.3, 0.3),
+        options=PHONG,
+    )
+
+
+# F6 (S20): edges at every angle and scale: a black and white checker running to the ground's far edge
+# against the black background, and two sphere outlines. The light sits at the camera, so no shadow is
+# seen (S16) and every renderer shows the same local-model image: only the sampling differs.
+def _antialias(res):
+    eye = (0.0, -9.0, 1.2)
+    ground = Material(ka=0.1, kd=0.9, ks=0.0, Od=(1.0, 1.0, 1.0), checker=1.0, Od2=(0.02, 0.02, 0.02))
+    ball = Material(ka=0.1, kd=0.8, ks=0.5, n=40.0, Od=(0.95, 0.95, 0.95))
+    return Scene(
+        camera=look_at(eye, (0.0, 0.0, -0.2), res),
+        objects=[
+            Object(name="Near", material="ball", center=(-1.6, -3.0, -0.3), radius=0.7),
+            Object(name="Far", material="ball", center=(1.8, 2.0, 0.0), radius=1.0),
+            Object(name="Ground", material="ground", shape="plane", center=(0.0, 6.0, -1.0), size=24.0),
+        ],
+        materials={"ball": ball, "ground": ground},
+        lights=[Light(name="Light", location=eye, color=(1.0, 1.0, 1.0))],
+        ambient=(0.3, 0.3, 0.3),
+        options=PHONG,
+    )
+
+
 PRESETS: dict[str, Preset] = {
     p.name: p
     for p in (
@@ -293,6 +339,20 @@ PRESETS: dict[str, Preset] = {
             "Spheres over a ground plane",
             "S16: three spheres above a checkered plane; the local model casts no shadow",
             _shadows,
+        ),
+        Preset(
+            "whitted",
+            "F5",
+            "Mirror, glass and matte spheres",
+            "F5: k_r = 0.85 mirror, k_t = 0.85 glass of ior 1.5, a matte sphere, checkered ground (S17-S18)",
+            _whitted,
+        ),
+        Preset(
+            "antialias",
+            "F6",
+            "Edges to anti-alias",
+            "F6: a black and white checker to the horizon and sphere outlines; light at the eye, no shadows (S20)",
+            _antialias,
         ),
     )
 }
