@@ -71,9 +71,14 @@ def bind_mesh_shading(obj: bpy.types.Object, tree: bpy.types.NodeTree, mat: bpy.
     inputs = {
         i.name: i.identifier for i in tree.interface.items_tree if i.item_type == "SOCKET" and i.in_out == "INPUT"
     }
-    mod[inputs["Camera"]] = camera
+    if hasattr(mod, "properties"):  # bpy 5.3 holds modifier inputs in RNA; 4.2-5.0 in ID properties
+        getattr(mod.properties.inputs, inputs["Camera"]).value = camera
+        input_path = 'modifiers["{}"].properties.inputs.{}.value'.format
+    else:
+        mod[inputs["Camera"]] = camera
+        input_path = 'modifiers["{}"]["{}"]'.format
     for p in P.MATERIAL.values():
-        path = f'modifiers["{MESH_SHADING}"]["{inputs[p.label]}"]'
+        path = input_path(MESH_SHADING, inputs[p.label])
         source = f'node_tree.nodes["{MODEL_NODE}"].inputs["{p.label}"].default_value'
         for index in range(p.size) if p.size > 1 else (None,):
             drivers.drive(obj, path, index, [("MATERIAL", mat, source if index is None else f"{source}[{index}]")])
