@@ -10,7 +10,7 @@ import bpy
 from mathutils import Matrix, Vector
 
 from ..core.scene import Scene
-from ..nodes import groups
+from ..nodes import cycles, groups
 from ..nodes.material import bind_mesh_shading, make_material, model_key
 from . import mesh
 from .properties import ATTRIBUTE
@@ -29,8 +29,13 @@ def built_collection(scene: bpy.types.Scene) -> bpy.types.Collection | None:
     return next((c for c in scene.collection.children if c.get("il_built")), None)
 
 
-def build_scene(desc: Scene, scene: bpy.types.Scene) -> bpy.types.Collection:
-    """Make `scene` show `desc`: camera, lights, spheres and their slide materials, settings, black world."""
+def build_scene(desc: Scene, scene: bpy.types.Scene, path: str = "local") -> bpy.types.Collection:
+    """Make `scene` show `desc`: camera, lights, objects and their materials, settings, black world.
+
+    `path` "local" gives the slide materials (the local model as node groups, live); "cycles" and
+    "cycles-occluded" give term-matched BSDFs and light node trees (nodes/cycles.py), the latter with
+    occluded ambient, built from the description's values for one render.
+    """
     created: list[tuple[bpy.types.ID, str]] = []  # every new block and the name it should end up with
     old = built_collection(scene)
     saved = _scene_state(scene)
@@ -40,7 +45,7 @@ def build_scene(desc: Scene, scene: bpy.types.Scene) -> bpy.types.Collection:
     if old is not None:
         scene.collection.children.unlink(old)
     try:
-        _build_into(desc, scene, coll, created)
+        _build_into(desc, scene, coll, created, path)
     except BaseException:
         scene.collection.children.unlink(coll)
         for block, _ in reversed(created):
@@ -48,13 +53,15 @@ def build_scene(desc: Scene, scene: bpy.types.Scene) -> bpy.types.Collection:
         if old is not None:
             scene.collection.children.link(old)
         _restore_scene_state(scene, saved)
-        _rebuild_light_rigs(scene)  # bound to the lights that are back
+        if path == "local":
+            _rebuild_light_rigs(scene)  # bound to the lights that are back
         raise
     if old is not None:
         remove_collection(old)
     for block, name in created:  # the old blocks are gone: take their names
         block.name = name
-    _rebuild_light_rigs(scene)  # their nodes are named after the lights
+    if path == "local":
+        _rebuild_light_rigs(scene)  # their nodes are named after the lights
     return coll
 
 
@@ -118,11 +125,13 @@ def _remove(block: bpy.types.ID) -> None:
         return
 
 
-def _build_into(desc: Scene, scene, coll, created) -> None:
+def _build_into(desc: Scene, scene, coll, created, path: str) -> None:
     settings = getattr(scene, ATTRIBUTE)
     _camera(desc, scene, coll, created)
     for light in desc.lights:
-        _light(light, coll, created)
+        data = _light(light, coll, created)
+        if path != "local":
+            cycles.light_tree(data, light, desc.options)
     settings.ambient = desc.ambient
     for term in ("intrinsic", "ambient", "diffuse", "specular", "attenuation"):
         setattr(settings, f"use_{term}", getattr(desc.options, term))
@@ -132,15 +141,20 @@ def _build_into(desc: Scene, scene, coll, created) -> None:
         setattr(settings, key, getattr(desc.fog, key))
     settings.fog_color = desc.fog.color
 
-    groups.lights_group(scene)
     shapes = {ob.material: ob.shape for ob in desc.objects}
-    shading = groups.mesh_shading_group(scene) if "mesh" in shapes.values() else None
-    keys = {key: model_key(m.shading, shapes.get(key, "sphere")) for key, m in desc.materials.items()}
-    models = {k: groups.model_group(scene, k) for k in set(keys.values())}
     materials = {}
-    for key, m in desc.materials.items():
-        materials[key] = make_material(key, m, models[keys[key]])
-        created.append((materials[key], key))
+    if path == "local":
+        groups.lights_group(scene)
+        shading = groups.mesh_shading_group(scene) if "mesh" in shapes.values() else None
+        keys = {key: model_key(m.shading, shapes.get(key, "sphere")) for key, m in desc.materials.items()}
+        models = {k: groups.model_group(scene, k) for k in set(keys.values())}
+        for key, m in desc.materials.items():
+            materials[key] = make_material(key, m, models[keys[key]])
+            created.append((materials[key], key))
+    else:
+        for key, m in desc.materials.items():
+            materials[key] = cycles.bsdf_material(key, m, desc.ambient, desc.options, path == "cycles-occluded")
+            created.append((materials[key], key))
     meshes = {}
     for index, ob in enumerate(desc.objects, start=1):
         shape = ("plane", ob.size) if ob.shape == "plane" else ("sphere", ob.segments, ob.rings, ob.radius)
@@ -160,7 +174,7 @@ def _build_into(desc: Scene, scene, coll, created) -> None:
         slot = obj.material_slots[0]
         slot.link = "OBJECT"
         slot.material = materials[ob.material]
-        if ob.shape == "mesh":
+        if ob.shape == "mesh" and path == "local":
             bind_mesh_shading(obj, shading, materials[ob.material], scene.camera)
         tag = getattr(obj, ATTRIBUTE)
         tag.shape, tag.radius, tag.segments, tag.rings, tag.size = (
@@ -173,6 +187,7 @@ def _build_into(desc: Scene, scene, coll, created) -> None:
 
     world = scene.world or _new(created, bpy.data.worlds, "IL World")
     world.color = (0.0, 0.0, 0.0)
+    world.cycles.sampling_method = "NONE"  # a black world lights nothing: never spend light samples on it
     if world.node_tree is not None:
         for node in world.node_tree.nodes:
             if node.type == "BACKGROUND":
@@ -204,6 +219,8 @@ def _light(light, coll, created) -> None:
     data.energy = power
     data.color = [x / power for x in light.color] if power > 0 else (1.0, 1.0, 1.0)
     data.shadow_soft_size = 0.0  # a point source (S12); matters only to the ray-traced paths
+    if light.type == "directional":
+        data.angle = 0.0  # a sun of no angular size: parallel rays
     if light.type == "spot":
         data.spot_size = 2.0 * light.spot_angle
         data.spot_blend = 0.0
@@ -214,3 +231,4 @@ def _light(light, coll, created) -> None:
     coll.objects.link(obj)
     obj.location = light.location
     obj.rotation_euler = Vector(light.direction).to_track_quat("-Z", "Y").to_euler("XYZ")
+    return data

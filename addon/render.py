@@ -17,7 +17,7 @@ import bpy
 from ..core import exr, model
 from .describe import described_objects
 
-PASSES = ("Combined", "Position", "Normal", "IndexOB")
+PASSES = ("Combined", "Depth", "Position", "Normal", "IndexOB")
 
 
 def configure_emission_path(scene: bpy.types.Scene) -> None:
@@ -44,7 +44,12 @@ def configure_emission_path(scene: bpy.types.Scene) -> None:
     view = scene.view_settings
     view.view_transform, view.look, view.exposure, view.gamma = "Standard", "None", 0.0, 1.0
     layer = scene.view_layers[0]
-    layer.use_pass_position = layer.use_pass_normal = layer.use_pass_object_index = True
+    layer.use_pass_position = layer.use_pass_normal = layer.use_pass_object_index = layer.use_pass_z = True
+    exr_output(scene)
+
+
+def exr_output(scene: bpy.types.Scene) -> None:
+    """Renders go to 32-bit multilayer EXR (raw linear values, every pass)."""
     settings = scene.render.image_settings
     if hasattr(settings, "media_type"):  # Blender 5.0 splits the format choice in two
         settings.media_type = "MULTI_LAYER_IMAGE"
@@ -53,13 +58,14 @@ def configure_emission_path(scene: bpy.types.Scene) -> None:
     settings.exr_codec = "ZIP"
 
 
-def render_passes(scene: bpy.types.Scene) -> tuple[dict, float]:
+def render_passes(scene: bpy.types.Scene, objects=None, finish: bool = True) -> tuple[dict, float]:
     """Render `scene` once; return its passes {name: (H, W, C) float32} and the render time in seconds.
 
-    'index' holds, per pixel, the position of the object in `describe(scene).objects`, -1 for none.
+    'index' holds, per pixel, the position of the object in `objects` (default: the order of
+    `describe(scene).objects`), -1 for none; 'rgba' is the Combined pass, normalised when the scene's
+    saturation says so and `finish` is set.
     """
-    objects = described_objects(scene)
-    for k, obj in enumerate(objects, start=1):
+    for k, obj in enumerate(described_objects(scene) if objects is None else objects, start=1):
         obj.pass_index = k
     with tempfile.TemporaryDirectory(prefix="il-render-") as tmp:
         path = Path(tmp) / "passes.exr"
@@ -68,10 +74,10 @@ def render_passes(scene: bpy.types.Scene) -> tuple[dict, float]:
         bpy.ops.render.render(write_still=True, scene=scene.name)
         seconds = time.perf_counter() - start
         layers = exr.read_passes(path)
-    passes = {name: layers[name] for name in PASSES}
+    passes = {name: layers[name] for name in PASSES if name in layers}
     passes["index"] = passes.pop("IndexOB")[..., 0].round().astype(int) - 1
     rgba = passes.pop("Combined")
-    if scene.illumination_lab.saturation == "NORMALIZE":
+    if finish and scene.illumination_lab.saturation == "NORMALIZE":
         rgba = model.normalize_image(rgba)
     passes["rgba"] = rgba
     return passes, seconds

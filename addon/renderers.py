@@ -57,6 +57,20 @@ def render_nodes(desc: Scene) -> Result:
     return Result(passes.pop("rgba"), describe.describe(scene), {"build": built, "render": seconds}, settings, passes)
 
 
+def render_cycles(desc: Scene, spp: int = 64, depth: int = 4) -> Result:
+    """Path traced: term-matched lights and BSDFs, shadows, `depth` bounces, occluded ambient."""
+    from .cycles import render_cycles as run
+
+    return run(desc, spp=spp, depth=depth, shadows=True, occluded=True)
+
+
+def render_cycles_matched(desc: Scene, spp: int = 16) -> Result:
+    """The local model's own terms in Cycles: direct light only, no shadows, constant ambient."""
+    from .cycles import render_cycles as run
+
+    return run(desc, spp=spp, depth=0, shadows=False, occluded=False)
+
+
 @dataclass(frozen=True)
 class Renderer:
     name: str
@@ -71,5 +85,11 @@ RENDERERS: dict[str, Renderer] = {
     for r in (
         Renderer("nodes", "the slide node groups on Cycles' exact emission path", render_nodes, True),
         Renderer("reference", "the numpy reference: exact spheres, planes and polygons", render_reference, False),
+        Renderer(
+            "cycles", "Cycles path tracing: term-matched, shadows, bounces", render_cycles, True, ("spp", "depth")
+        ),
+        Renderer(
+            "cycles-matched", "Cycles direct light, no shadows: the local terms", render_cycles_matched, True, ("spp",)
+        ),
     )
 }

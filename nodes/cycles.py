@@ -1,0 +1,136 @@
+"""Term-matched Cycles materials and lights: BSDFs and light node trees whose unshadowed direct
+lighting equals the slides' terms, so a comparison shows only what ray tracing adds.
+
+Conventions measured on Cycles (tests/test_cycles.py checks them to 1e-5):
+- A Diffuse BSDF of colour rho lit by a point or spot light of power P at distance d gives radiance
+  rho P cos(theta) / (4 pi^2 d^2). The light's node tree multiplies P by 4 pi^2 d^2 (Light Falloff's
+  Constant output is strength x d^2) and by f_at(d) rebuilt from the ray length, so the result is
+  the slides' f_at I_L k_d O_d (N.L) with P = I_L.
+- A sun of strength S gives rho S cos(theta) / pi: its tree multiplies by pi.
+- Blender's spot cone with blend 0 is Warn's cut-off at gamma = size / 2; the tree adds (-L.D)^p.
+- Specular is a Beckmann Glossy BSDF of colour k_s O_s with alpha = sqrt(2 / (n + 2)) (Cycles'
+  roughness is sqrt(alpha)): the microfacet lobe the Phong exponent n corresponds to. It is energy
+  normalised, so it differs from (R.V)^n in height and shape: that difference is what it shows.
+- Ambient is either the slides' constant I_a k_a O_d (an emission), or occluded: the same times
+  Cycles' ambient occlusion, which equals a uniform world of radiance I_a reflected with albedo
+  k_a O_d (cosine-weighted visible fraction). Diffuse rays do not see it: ambient already stands for
+  inter-reflected light, and gathering it again would count it twice.
+
+All values are constants taken from the scene description: these graphs are built per render.
+"""
+
+from __future__ import annotations
+
+import math
+
+import bpy
+
+from ..core.scene import Light, Material, Options
+from .formulas import checker
+from .graph import ONE, ZERO, Graph, arrange, is_constant
+
+POINT_FACTOR = 4.0 * math.pi**2  # undoes Cycles' 1/(4 pi) radiant intensity and the BSDF's 1/pi
+SUN_FACTOR = math.pi  # undoes the BSDF's 1/pi
+AO_DISTANCE = 1.0e3  # far enough to stand for a uniform world around the whole scene
+
+
+def phong_roughness(n: float) -> float:
+    """Cycles roughness of the Beckmann lobe matching Phong exponent n: alpha = sqrt(2/(n+2)), r = sqrt(alpha)."""
+    return (2.0 / (n + 2.0)) ** 0.25
+
+
+def bsdf_material(name: str, m: Material, ambient, options: Options, occluded_ambient: bool) -> bpy.types.Material:
+    """Diffuse + Glossy + ambient and intrinsic emission, each omitted when its term is off or zero."""
+    mat = bpy.data.materials.new(name)
+    if mat.node_tree is None:  # Blender < 5.0 creates the tree only on request
+        mat.use_nodes = True
+    tree = mat.node_tree
+    tree.nodes.clear()
+    g = Graph(tree)
+    Od = tuple(m.Od)
+    if m.checker > 0:
+        geometry = g.node("ShaderNodeNewGeometry", "Geometry")
+        Od = checker(g, geometry.outputs["Position"], tuple(m.Od), tuple(m.Od2), m.checker)
+    shaders = []
+    if options.diffuse and m.kd > 0:
+        diffuse = g.node("ShaderNodeBsdfDiffuse", "k_d O_d (S4)")
+        g.feed(diffuse.inputs["Color"], g.scale(Od, m.kd))
+        g.feed(diffuse.inputs["Roughness"], 0.0)
+        shaders.append(diffuse.outputs[0])
+    if options.specular and m.ks > 0 and any(m.Os):
+        glossy = g.node("ShaderNodeBsdfGlossy", f"k_s O_s, n = {m.n:g}")
+        glossy.distribution = "BECKMANN"
+        g.feed(glossy.inputs["Color"], tuple(m.ks * c for c in m.Os))
+        g.feed(glossy.inputs["Roughness"], phong_roughness(m.n))
+        shaders.append(glossy.outputs[0])
+    glow = ZERO
+    if options.ambient and m.ka > 0:
+        glow = g.scale(g.vmul(tuple(ambient), Od), m.ka, label="I_a k_a O_d (S3)")
+        if occluded_ambient:
+            ao = g.node("ShaderNodeAmbientOcclusion", "occlusion", samples=16, only_local=False)
+            g.feed(ao.inputs["Distance"], AO_DISTANCE)
+            glow = g.scale(glow, ao.outputs["AO"], label="occluded ambient")
+    if options.intrinsic and m.ki > 0:
+        glow = g.vadd(glow, g.scale(ONE, m.ki), label="k_i (S2)")
+    if not is_constant(glow, ZERO):
+        emission = g.node("ShaderNodeEmission", "ambient + intrinsic")
+        g.feed(emission.inputs["Color"], glow)
+        # Ambient stands for light already inter-reflected: diffuse rays must not gather it again.
+        diffuse_ray = g.node("ShaderNodeLightPath", "Light Path").outputs["Is Diffuse Ray"]
+        g.feed(emission.inputs["Strength"], g.math("SUBTRACT", 1.0, diffuse_ray, label="not a diffuse ray"))
+        shaders.append(emission.outputs[0])
+    surface = shaders[0] if shaders else None
+    for extra in shaders[1:]:
+        add = g.node("ShaderNodeAddShader", "+")
+        g.feed(add.inputs[0], surface)
+        g.feed(add.inputs[1], extra)
+        surface = add.outputs[0]
+    output = g.node("ShaderNodeOutputMaterial", "Output")
+    if surface is not None:
+        g.feed(output.inputs["Surface"], surface)
+    else:  # every term off: black, and nothing to sample
+        black = g.node("ShaderNodeEmission", "black")
+        g.feed(black.inputs["Strength"], 0.0)
+        g.feed(output.inputs["Surface"], black.outputs[0])
+    mat.cycles.emission_sampling = "NONE"  # ambient emission is a term of the surface, not a light
+    arrange(tree)
+    return mat
+
+
+def light_tree(data: bpy.types.Light, light: Light, options: Options) -> None:
+    """The light's node tree: strength = I_L x (4 pi^2 d^2 f_at(d) (-L.D)^p for point and spot, pi for sun)."""
+    data.use_nodes = True
+    if hasattr(data, "use_soft_falloff"):  # Blender 4.0+ softens point lights near the source by default
+        data.use_soft_falloff = False
+    tree = data.node_tree
+    tree.nodes.clear()
+    g = Graph(tree)
+    if light.type == "directional":
+        strength = SUN_FACTOR
+    else:
+        falloff = g.node("ShaderNodeLightFalloff", "undo 1/d²")
+        g.feed(falloff.inputs["Strength"], POINT_FACTOR)
+        g.feed(falloff.inputs["Smooth"], 0.0)
+        strength = falloff.outputs["Constant"]
+        if options.attenuation:
+            d = g.node("ShaderNodeLightPath", "Light Path").outputs["Ray Length"]
+            q = g.math("MULTIPLY_ADD", d, g.math("MULTIPLY_ADD", d, light.c3, light.c2), light.c1, label="q(d)")
+            f_at = g.math("DIVIDE", 1.0, g.math("MAXIMUM", q, 1.0), label="f_at (S7)")
+            strength = g.mul(strength, f_at)
+        if light.type == "spot" and light.spot_exponent != 0.0:
+            incoming = g.node("ShaderNodeNewGeometry", "Geometry").outputs["Incoming"]
+            axis = _unit(light.direction)  # in a light's shader, Incoming points from the light to the point
+            cos_angle = g.vec("DOT_PRODUCT", incoming, axis, label="-L·D")
+            warn = g.math("POWER", g.math("MAXIMUM", cos_angle, 0.0), light.spot_exponent, label="(-L·D)^p")
+            strength = g.mul(strength, warn)
+    emission = g.node("ShaderNodeEmission", "Emission")
+    g.feed(emission.inputs["Color"], (1.0, 1.0, 1.0))
+    g.feed(emission.inputs["Strength"], strength)
+    output = g.node("ShaderNodeOutputLight", "Light Output")
+    g.feed(output.inputs["Surface"], emission.outputs[0])
+    arrange(tree)
+
+
+def _unit(v) -> tuple[float, float, float]:
+    length = math.sqrt(sum(x * x for x in v))
+    return tuple(x / length for x in v)

@@ -1,0 +1,85 @@
+"""The Cycles path: term-matched lights and BSDFs reproduce the local model's terms, and converge to it."""
+
+import numpy as np
+import pytest
+
+from illumination_lab.addon import cycles
+from illumination_lab.addon.renderers import RENDERERS
+from illumination_lab.core import metrics, presets, reference
+from illumination_lab.core.scene import Light
+from illumination_lab.nodes.cycles import phong_roughness
+
+SIZE = (128, 64)
+
+
+def supersampled_reference(desc, n: int = 8) -> np.ndarray:
+    """The local model averaged over each pixel (an n x n grid of sub-pixel samples), as Cycles averages
+    its samples over the pixel: render n times larger and average n x n blocks (premultiplied alpha)."""
+    w, h = desc.camera.resolution
+    big = type(desc)(
+        **{**desc.__dict__, "camera": type(desc.camera)(**{**desc.camera.__dict__, "resolution": (w * n, h * n)})}
+    )
+    img = reference.render(big)
+    img[..., :3] *= img[..., 3:]
+    return img.reshape(h, n, w, n, 4).mean(axis=(1, 3))
+
+
+def interior(result, desc):
+    return metrics.away_from_edges(result.passes["index"], reference.geometry(desc)["index"], band=2)
+
+
+@pytest.mark.parametrize(
+    ("kind", "extra"),
+    [
+        ("point", {}),
+        ("directional", {"direction": (-0.4, 0.6, -0.7)}),
+        ("spot", {"direction": (0.3, 1.0, -0.4), "spot_angle": 0.5, "spot_exponent": 6.0}),
+    ],
+)
+def test_one_sample_reproduces_the_diffuse_term_exactly(bpy, kind, extra):
+    """One Cycles sample sits at the pixel centre: with one light and no shadows, the term-matched
+    render equals f_at I_L k_d O_d (N.L) + ambient of the local model (S4, S7, S12)."""
+    desc = presets.get("diffuse-kd").scene(SIZE)
+    desc.lights = [
+        Light(name="L", type=kind, location=(-2.0, -3.0, 1.5), color=(0.9, 0.8, 0.7), c1=0.2, c2=0.1, c3=0.05, **extra)
+    ]
+    desc.options.attenuation = True
+    result = RENDERERS["cycles-matched"].run(desc, spp=1)
+    ref = reference.render(desc)
+    m = metrics.errors(result.rgba, ref, interior(result, desc))
+    assert m["pixels"] > 1500
+    assert m["max_abs"] < 3e-4  # Cycles' one sample sits 0.0005 px off centre: the gradient times that
+
+
+@pytest.mark.parametrize("name", ["diffuse-ka", "diffuse-kd", "attenuation"])
+def test_term_matched_cycles_converges_to_the_local_model(bpy, name):
+    """With shadows and bounces off, RMSE against the pixel-averaged local model falls at least as fast
+    as Monte Carlo's 1/sqrt(spp); Cycles' quasi-random (Sobol) samples give about 1/spp here."""
+    desc = presets.get(name).scene(SIZE)
+    ref = supersampled_reference(desc)
+    rmse = {}
+    for spp in (4, 16, 64):
+        result = RENDERERS["cycles-matched"].run(desc, spp=spp)
+        rmse[spp] = metrics.errors(result.rgba, ref, interior(result, desc))["rmse"]
+    assert rmse[16] < 0.005  # the stated sample count
+    for lo, hi in ((4, 16), (16, 64)):  # 4x the samples: at most 1/2 the error (MC), measured about 1/4
+        assert 0.1 < rmse[hi] / rmse[lo] < 0.55, rmse
+
+
+def test_phong_exponent_maps_to_beckmann_roughness():
+    """alpha = sqrt(2 / (n + 2)) and Cycles squares its roughness input: r = alpha^(1/2)."""
+    for n in (1.0, 5.0, 20.0, 40.0, 200.0):
+        assert phong_roughness(n) ** 2 == pytest.approx(np.sqrt(2.0 / (n + 2.0)))
+    assert phong_roughness(5.0) > phong_roughness(40.0)  # a larger n is a sharper lobe
+
+
+def test_settings_are_derived_from_what_the_scene_holds():
+    diffuse = cycles.derived_settings(presets.get("diffuse-ka").scene(SIZE), depth=4, spp=16)
+    assert diffuse["diffuse_bounces"] == 4 and diffuse["glossy_bounces"] == 0
+    assert diffuse["transmission_bounces"] == 0 and not diffuse["caustics_refractive"]
+    assert not diffuse["use_light_tree"] and not diffuse["use_denoising"]
+    phong = cycles.derived_settings(presets.get("phong-n").scene(SIZE), depth=3, spp=16)
+    assert phong["glossy_bounces"] == 3 and not phong["caustics_reflective"]
+    many = presets.get("diffuse-ka").scene(SIZE)
+    many.lights = many.lights * 8
+    assert cycles.derived_settings(many, depth=4, spp=16)["use_light_tree"]
