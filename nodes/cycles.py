@@ -11,6 +11,8 @@ Conventions measured on Cycles (tests/test_cycles.py checks them to 1e-5):
 - Specular is a Beckmann Glossy BSDF of colour k_s O_s with alpha = sqrt(2 / (n + 2)) (Cycles'
   roughness is sqrt(alpha)): the microfacet lobe the Phong exponent n corresponds to. It is energy
   normalised, so it differs from (R.V)^n in height and shape: that difference is what it shows.
+- k_r and k_t (S18) add a perfect mirror (Glossy, roughness 0) and a perfect refraction at index
+  ior, weighted as the Whitted tracer weights its reflection and refraction rays.
 - Ambient is either the slides' constant I_a k_a O_d (an emission), or occluded: the same times
   Cycles' ambient occlusion, which equals a uniform world of radiance I_a reflected with albedo
   k_a O_d (cosine-weighted visible fraction). Diffuse rays do not see it: ambient already stands for
@@ -63,11 +65,24 @@ def bsdf_material(name: str, m: Material, ambient, options: Options, occluded_am
         g.feed(glossy.inputs["Color"], tuple(m.ks * c for c in m.Os))
         g.feed(glossy.inputs["Roughness"], phong_roughness(m.n))
         shaders.append(glossy.outputs[0])
+    if m.kr > 0:  # S18: + Trace(reflect ray) x K_s, a perfect mirror
+        mirror = g.node("ShaderNodeBsdfGlossy", "k_r mirror (S18)")
+        mirror.distribution = "SHARP" if "SHARP" in _enum(mirror, "distribution") else "BECKMANN"
+        g.feed(mirror.inputs["Color"], (m.kr,) * 3)
+        g.feed(mirror.inputs["Roughness"], 0.0)
+        shaders.append(mirror.outputs[0])
+    if m.kt > 0:  # S18: + Trace(refract ray) x K_t, Snell's law at the index ior
+        glass = g.node("ShaderNodeBsdfRefraction", "k_t refraction (S18)")
+        glass.distribution = "SHARP" if "SHARP" in _enum(glass, "distribution") else "BECKMANN"
+        g.feed(glass.inputs["Color"], (m.kt,) * 3)
+        g.feed(glass.inputs["Roughness"], 0.0)
+        g.feed(glass.inputs["IOR"], m.ior)
+        shaders.append(glass.outputs[0])
     glow = ZERO
     if options.ambient and m.ka > 0:
         glow = g.scale(g.vmul(tuple(ambient), Od), m.ka, label="I_a k_a O_d (S3)")
         if occluded_ambient:
-            ao = g.node("ShaderNodeAmbientOcclusion", "occlusion", samples=16, only_local=False)
+            ao = g.node("ShaderNodeAmbientOcclusion", "occlusion", samples=1, only_local=False)  # 1 ray a sample
             g.feed(ao.inputs["Distance"], AO_DISTANCE)
             glow = g.scale(glow, ao.outputs["AO"], label="occluded ambient")
     if options.intrinsic and m.ki > 0:
@@ -129,6 +144,10 @@ def light_tree(data: bpy.types.Light, light: Light, options: Options) -> None:
     output = g.node("ShaderNodeOutputLight", "Light Output")
     g.feed(output.inputs["Surface"], emission.outputs[0])
     arrange(tree)
+
+
+def _enum(node, prop: str) -> set[str]:
+    return {item.identifier for item in node.bl_rna.properties[prop].enum_items}
 
 
 def _unit(v) -> tuple[float, float, float]:
