@@ -20,16 +20,20 @@ from .describe import described_objects
 PASSES = ("Combined", "Depth", "Position", "Normal", "IndexOB")
 
 
-def configure_emission_path(scene: bpy.types.Scene) -> None:
-    """Cycles settings for an exact, minimal render of emission-only materials."""
+def configure_emission_path(scene: bpy.types.Scene, spp: int = 1) -> None:
+    """Cycles settings for an exact, minimal render of emission-only materials.
+
+    With spp > 1 (multisampling, S20) the samples spread uniformly over each pixel, a box filter one
+    pixel wide, so the pixel is the mean of the shader over its square (as core.whitted's samples).
+    """
     scene.render.engine = "CYCLES"
     c = scene.cycles
     c.device = "CPU"
-    c.samples = 1
+    c.samples = spp
     c.use_adaptive_sampling = False
     c.use_denoising = False
     c.pixel_filter_type = "BOX"
-    c.filter_width = 0.01  # Cycles' minimum: the sample sits at the pixel centre
+    c.filter_width = 0.01 if spp == 1 else 1.0  # 0.01, Cycles' minimum: one sample at the pixel centre
     for bounces in (
         "max_bounces",
         "diffuse_bounces",

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..core import reference
+from ..core import reference, whitted
 from ..core.scene import Scene
 
 
@@ -31,8 +31,29 @@ def render_reference(desc: Scene) -> Result:
     return Result(rgba, desc, {"build": 0.0, "render": time.perf_counter() - start}, {"engine": "numpy reference"})
 
 
-def render_nodes(desc: Scene) -> Result:
-    """The slide node groups rendered by Cycles on the emission path (addon.render)."""
+def render_whitted(desc: Scene, depth: int = 1, spp: int = 1) -> Result:
+    """S18's ray tracer (core.whitted): the pixel centre at 1 spp, stratified samples above."""
+    sampling = "regular" if spp == 1 else "stratified"
+    start = time.perf_counter()
+    rgba, record = whitted.render(desc, depth=depth, spp=spp, sampling=sampling)
+    seconds = time.perf_counter() - start
+    settings = {
+        "engine": "numpy Whitted tracer",
+        "depth": depth,
+        "spp": spp,
+        "sampling": sampling,
+        "seed": 0,
+        "background": list(whitted.BACKGROUND),
+        "min_weight": whitted.MIN_WEIGHT,
+        "acne_offset": whitted.acne_offset(desc),
+        **record,
+    }
+    return Result(rgba, desc, {"build": 0.0, "render": seconds}, settings)
+
+
+def render_nodes(desc: Scene, spp: int = 1) -> Result:
+    """The slide node groups rendered by Cycles on the emission path (addon.render); spp > 1 averages
+    that many samples over each pixel."""
     import bpy
 
     from . import build, describe, render
@@ -40,7 +61,7 @@ def render_nodes(desc: Scene) -> Result:
     start = time.perf_counter()
     scene = build.lab_scene()
     build.build_scene(desc, scene)
-    render.configure_emission_path(scene)
+    render.configure_emission_path(scene, spp)
     built = time.perf_counter() - start
     passes, seconds = render.render_passes(scene)
     c = scene.cycles
@@ -71,6 +92,13 @@ def render_cycles_matched(desc: Scene, spp: int = 16) -> Result:
     return run(desc, spp=spp, depth=0, shadows=False, occluded=False)
 
 
+def render_local_shadow(desc: Scene) -> Result:
+    """The local model times each light's ray-traced visibility (S16b): Whitted depth 1, via OSL."""
+    from .osl_render import render
+
+    return render(desc)
+
+
 @dataclass(frozen=True)
 class Renderer:
     name: str
@@ -83,8 +111,15 @@ class Renderer:
 RENDERERS: dict[str, Renderer] = {
     r.name: r
     for r in (
-        Renderer("nodes", "the slide node groups on Cycles' exact emission path", render_nodes, True),
+        Renderer("nodes", "the slide node groups on Cycles' exact emission path", render_nodes, True, ("spp",)),
         Renderer("reference", "the numpy reference: exact spheres, planes and polygons", render_reference, False),
+        Renderer(
+            "whitted",
+            "S18's recursive ray tracer in numpy: shadow, mirror, glass",
+            render_whitted,
+            False,
+            ("depth", "spp"),
+        ),
         Renderer(
             "cycles", "Cycles path tracing: term-matched, shadows, bounces", render_cycles, True, ("spp", "depth")
         ),
