@@ -1,0 +1,225 @@
+"""The renders behind a comparison sheet: one task per cell, cached by content, run here or in worker processes.
+
+A cell's key is a SHA-256 of everything that decides its pixels: the scene description, the renderer's
+name and options, the Blender version (for Blender renderers) and the code version, a hash of the
+add-on's source files (less the sheet-only modules, which shape the sheet, not the renders). A renderer's
+settings are a function of those, so they are covered too. The cache keeps each render as
+<key>.exr (float32 RGBA, lossless) and <key>.json (the scene as rendered, times, settings).
+
+With jobs > 1 the cells render in `spawn` worker processes, one bpy each (imported and set up once per
+worker). Results are the same arrays a serial run gives: every renderer is deterministic per pixel, and
+nothing about a render depends on which process ran it. A spawned worker unpickles this module by name,
+so the main script must load the package when imported, as samples/sheets.py does (samples/lab.py).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import importlib
+import importlib.metadata
+import json
+import os
+import sys
+import time
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass, field
+from functools import cache
+from multiprocessing import get_context
+from pathlib import Path
+
+import numpy as np
+
+from ..core import exr
+from ..core.scene import Scene
+from .renderers import RENDERERS
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = __package__.rpartition(".")[0]
+SOURCES = ("__init__.py", "blender_manifest.toml", "core", "nodes", "addon", "operators")
+SHEET_ONLY = {"core/sheet.py", "core/sheet_plans.py", "core/metrics.py", "addon/cells.py"}
+
+
+@dataclass(frozen=True)
+class Task:
+    key: str
+    renderer: str
+    options: tuple[tuple[str, int], ...]
+    scene: dict  # the description as plain data (Scene.to_dict)
+
+
+@dataclass
+class Outcome:
+    rgba: np.ndarray | None  # (H, W, 4) float32; None when the render failed
+    scene: dict | None = None  # as the renderer read it back
+    seconds: dict = field(default_factory=dict)  # "build", "render"
+    settings: dict = field(default_factory=dict)
+    error: str | None = None  # one line: the exception's type and message
+    cached: bool = False
+
+
+@cache
+def code_version() -> str:
+    """SHA-256 of the add-on's source files that renders depend on."""
+    digest = hashlib.sha256()
+    for entry in SOURCES:
+        paths = [ROOT / entry] if (ROOT / entry).is_file() else sorted((ROOT / entry).rglob("*.py"))
+        for path in paths:
+            rel = path.relative_to(ROOT).as_posix()
+            if rel not in SHEET_ONLY and "__pycache__" not in rel:
+                digest.update(rel.encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+def blender_version() -> str | None:
+    """The Blender version ("5.0.1"), without importing bpy where it is not imported yet (see serial_reason)."""
+    bpy = sys.modules.get("bpy")
+    if bpy is not None:
+        return ".".join(map(str, bpy.app.version))
+    try:
+        return importlib.metadata.version("bpy")
+    except importlib.metadata.PackageNotFoundError:
+        return None
+
+
+def serial_reason() -> str | None:
+    """Why this process cannot start bpy worker processes, or None if it can."""
+    bpy = sys.modules.get("bpy")
+    if bpy is None:
+        return None
+    if bpy.app.binary_path:
+        return "inside Blender, whose bundled Python cannot start bpy workers"
+    # Importing bpy puts its own scripts/modules (holding a pure-Python `bpy`) on sys.path, which a
+    # spawned child inherits: there `import bpy` finds that one and fails.
+    return "bpy is already imported in this process, and spawned workers would inherit its module path"
+
+
+def make_task(desc: Scene, renderer: str, options: tuple[tuple[str, int], ...] = ()) -> Task:
+    scene = desc.to_dict()
+    blender = blender_version() if RENDERERS[renderer].needs_blender else None
+    identity = {"scene": scene, "renderer": renderer, "options": list(options), "blender": blender}
+    text = json.dumps({**identity, "code": code_version()}, sort_keys=True)
+    return Task(hashlib.sha256(text.encode()).hexdigest(), renderer, tuple(options), scene)
+
+
+class Cache:
+    """Renders by key in `folder`; None for no cache."""
+
+    def __init__(self, folder: Path | None):
+        self.folder = Path(folder) if folder is not None else None
+
+    def get(self, key: str) -> Outcome | None:
+        if self.folder is None or not (self.folder / f"{key}.json").is_file():
+            return None
+        record = json.loads((self.folder / f"{key}.json").read_text())
+        rgba = exr.read(self.folder / f"{key}.exr")
+        return Outcome(rgba, record["scene"], record["seconds"], record["settings"], None, True)
+
+    def put(self, key: str, task: Task, outcome: Outcome) -> None:
+        if self.folder is None or outcome.error:
+            return
+        self.folder.mkdir(parents=True, exist_ok=True)
+        exr.write(self.folder / f"{key}.exr", outcome.rgba)  # the JSON goes last: it marks the entry complete
+        record = {"renderer": task.renderer, "options": dict(task.options), "scene": outcome.scene}
+        record |= {"seconds": outcome.seconds, "settings": outcome.settings}
+        text = json.dumps(record, indent=1)
+        exr.replace_atomically(self.folder / f"{key}.json", lambda tmp: tmp.write_text(text))
+
+
+@contextlib.contextmanager
+def quiet_stdout():
+    """Silence file descriptor 1 (Blender prints 'Saved: ...' per render) so progress lines stay readable."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+def prepare_blender() -> None:
+    """An empty Blender file with the add-on registered (registering only if it is not already)."""
+    import bpy
+
+    from .properties import ATTRIBUTE
+
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    if not hasattr(bpy.types.Scene, ATTRIBUTE):
+        importlib.import_module(PACKAGE).register()
+
+
+def render(task: Task) -> Outcome:
+    """Run one cell; a failure comes back as an Outcome with its error, never as an exception."""
+    try:
+        with quiet_stdout():
+            result = RENDERERS[task.renderer].run(Scene.from_dict(task.scene), **dict(task.options))
+        rgba = np.ascontiguousarray(result.rgba, dtype=np.float32)
+        return Outcome(rgba, result.scene.to_dict(), dict(result.seconds), dict(result.settings))
+    except Exception as err:  # the sheet shows it in the cell; one failing cell must not stop the others
+        return Outcome(None, error=one_line(err))
+
+
+def one_line(err: BaseException) -> str:
+    text = " ".join(str(err).split())
+    return f"{type(err).__name__}: {text}" if text else type(err).__name__
+
+
+def _init_worker(needs_blender: bool) -> None:
+    if needs_blender:
+        prepare_blender()
+
+
+Progress = Callable[[int, int, int, Outcome, float | None], None]  # done, total, task index, outcome, ETA s
+
+
+def run(tasks: list[Task], jobs: int, store: Cache, progress: Progress | None = None) -> list[Outcome]:
+    """Every task's outcome, in order: cache hits first, then the rest rendered (each distinct key once)."""
+    outcomes: list[Outcome | None] = [store.get(t.key) for t in tasks]
+    total, done = len(tasks), 0
+
+    def report(i: int, eta: float | None) -> None:
+        nonlocal done
+        done += 1
+        if progress:
+            progress(done, total, i, outcomes[i], eta)
+
+    for i, outcome in enumerate(outcomes):
+        if outcome is not None:
+            report(i, None)
+    pending: dict[str, list[int]] = {}
+    for i, outcome in enumerate(outcomes):
+        if outcome is None:
+            pending.setdefault(tasks[i].key, []).append(i)
+    start, rendered = time.perf_counter(), 0
+
+    def finish(key: str, outcome: Outcome) -> None:
+        nonlocal rendered
+        rendered += 1
+        store.put(key, tasks[pending[key][0]], outcome)
+        eta = (time.perf_counter() - start) / rendered * (len(pending) - rendered)
+        for i in pending[key]:
+            outcomes[i] = outcome
+            report(i, eta)
+
+    needs_blender = any(RENDERERS[tasks[ix[0]].renderer].needs_blender for ix in pending.values())
+    if jobs <= 1 or len(pending) <= 1 or serial_reason():
+        if needs_blender:
+            prepare_blender()
+        for key, ix in pending.items():
+            finish(key, render(tasks[ix[0]]))
+        return outcomes
+    workers = min(jobs, len(pending))
+    with ProcessPoolExecutor(workers, get_context("spawn"), _init_worker, (needs_blender,)) as pool:
+        futures = {pool.submit(render, tasks[ix[0]]): key for key, ix in pending.items()}
+        for future in as_completed(futures):
+            try:
+                outcome = future.result()
+            except BrokenProcessPool as err:  # a worker died (a crash inside Blender): its cells fail, not the sheet
+                outcome = Outcome(None, error=f"worker process died: {one_line(err)}")
+            finish(futures[future], outcome)
+    return outcomes

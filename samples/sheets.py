@@ -1,0 +1,268 @@
+"""Comparison sheets: renders side by side, difference maps and error figures, with the PyPI bpy or in Blender.
+
+    python samples/sheets.py slides [--preset NAME ...] [--renderers nodes,reference,cycles]
+    python samples/sheets.py terms [--preset fog]
+    python samples/sheets.py sweep --sweep n=1,5,20,40,200 [--preset rgb]
+    blender -b -P samples/sheets.py -- slides --out out
+
+Common options: --size W H, --out DIR (default out), --jobs N (default: the number of cores), --cache DIR
+(default OUT/cache) or --no-cache, --spp/--depth for the renderers that take them. Writes OUT/NAME.png,
+.exr, .json and .csv, and every render as OUT/renders/<row>-<renderer>.exr with its JSON scene record.
+Bad arguments: one line on stderr, exit code 2, nothing written. A cell that fails is marked on the
+sheet, which is still written, and the exit code is 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import os
+import shlex
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import lab
+
+lab.load()  # at import: spawned workers unpickle illumination_lab.* after importing this script
+from illumination_lab.addon import cells  # noqa: E402  (importing it needs no bpy)
+from illumination_lab.addon.renderers import RENDERERS  # noqa: E402
+from illumination_lab.core import exr, metrics, presets, sheet, sheet_plans  # noqa: E402
+from illumination_lab.core.scene import SceneError  # noqa: E402
+
+SHEETS = ("slides", "terms", "sweep")
+DEFAULT_PRESET = {"terms": "fog", "sweep": "rgb"}
+RENDER_OPTIONS = ("spp", "depth")
+
+
+class Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2, as every entry point does
+        self.exit(2, f"sheets.py: error: {message}\n")
+
+
+def arguments(argv: list[str]) -> argparse.Namespace:
+    parser = Parser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("sheet", choices=SHEETS, help="slides: the slide deck; terms: term breakdown; sweep")
+    parser.add_argument("--preset", action="append", help="slides: these presets (default all); terms, sweep: one")
+    parser.add_argument("--renderers", help="comma-separated columns, the first compared with each other one")
+    parser.add_argument("--sweep", help="sweep only: KEY=V1,V2,... for a material parameter, e.g. n=1,5,20,40,200")
+    parser.add_argument("--size", nargs=2, type=int, default=presets.DEFAULT_RESOLUTION, metavar=("W", "H"))
+    parser.add_argument("--out", type=Path, default=Path("out"), help="output folder (default: out)")
+    parser.add_argument("--name", help="file stem of the sheet (default: slides, terms-PRESET, sweep-PRESET-KEY)")
+    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="worker processes (default: cores)")
+    parser.add_argument("--cache", type=Path, help="cache folder (default: OUT/cache)")
+    parser.add_argument("--no-cache", action="store_true", help="render every cell, read and write no cache")
+    for option in RENDER_OPTIONS:
+        parser.add_argument(f"--{option}", type=int, help=f"{option} for the columns whose renderer takes it")
+    args = parser.parse_args(argv)
+    if not all(1 <= v <= 8192 for v in args.size):
+        parser.error(f"--size {args.size[0]} {args.size[1]}: width and height must be in [1, 8192]")
+    if args.jobs < 1:
+        parser.error(f"--jobs {args.jobs}: give at least 1")
+    if (args.sweep is None) == (args.sheet == "sweep"):
+        parser.error("--sweep KEY=V1,V2,... is needed by the sweep sheet and only by it")
+    if args.sheet != "slides" and args.preset and len(args.preset) > 1:
+        parser.error(f"the {args.sheet} sheet takes one --preset, got {len(args.preset)}")
+    for name in args.preset or []:
+        if name not in presets.PRESETS:
+            parser.error(f"unknown preset {name!r}; known: {', '.join(presets.PRESETS)}")
+    if args.out.exists() and not args.out.is_dir():
+        parser.error(f"--out {args.out}: exists and is not a folder")
+    return args
+
+
+def columns(args) -> list[sheet_plans.Column]:
+    names = args.renderers.split(",") if args.renderers else sheet_plans.default_renderers(args.sheet, RENDERERS)
+    for name in names:
+        if name not in RENDERERS:
+            Parser().error(f"--renderers: unknown renderer {name!r}; known: {', '.join(RENDERERS)}")
+    for option in RENDER_OPTIONS:
+        if getattr(args, option) is not None and not any(option in RENDERERS[n].options for n in names):
+            Parser().error(f"--{option} applies to none of the columns ({', '.join(names)})")
+    out = []
+    for name in names:
+        opts = tuple((o, getattr(args, o)) for o in RENDER_OPTIONS if getattr(args, o) is not None)
+        out.append(sheet_plans.Column(name, tuple(kv for kv in opts if kv[0] in RENDERERS[name].options)))
+    return out
+
+
+def plan(args) -> sheet_plans.Plan:
+    """The sheet's rows and columns, or a one-line error (exit 2)."""
+    cols, size = columns(args), tuple(args.size)
+    if args.sheet == "slides":
+        return sheet_plans.slide_deck(args.preset or list(presets.PRESETS), size, cols)
+    name = (args.preset or [DEFAULT_PRESET[args.sheet]])[0]
+    if args.sheet == "terms":
+        return sheet_plans.term_breakdown(name, size, cols)
+    try:
+        key, values = sheet_plans.parse_sweep(args.sweep)
+        return sheet_plans.sweep(name, key, values, size, cols)
+    except (ValueError, SceneError) as err:
+        Parser().error(str(err))
+
+
+def progress_printer(p: sheet_plans.Plan):
+    """A progress callback printing one line per cell: i/N, row, renderer, render time or state, ETA."""
+    n = len(p.columns)
+
+    def show(done: int, total: int, index: int, outcome, eta) -> None:
+        row, column = p.rows[index // n], p.columns[index % n]
+        if outcome.cached:
+            state = "cached"
+        elif outcome.error:
+            state = f"FAILED ({outcome.error})"
+        else:
+            state = f"{outcome.seconds.get('render', 0.0):.2f} s"
+        eta_text = f", ETA {eta:.0f} s" if eta is not None else ""
+        print(f"[{done:{len(str(total))}d}/{total}] {row.id} / {column.label}: {state}{eta_text}", flush=True)
+
+    return show
+
+
+def export_render(folder: Path, row, column, outcome) -> str:
+    """The render as float EXR beside its JSON scene record (a valid render.py --scene input)."""
+    name = "-".join([row.id, column.renderer, *(f"{k}{v}" for k, v in column.options)])
+    path = folder / f"{name}.exr"
+    exr.write(path, outcome.rgba)
+    record = {
+        **outcome.scene,
+        "preset": row.preset.split(" ", 1)[1],
+        "renderer": column.renderer,
+        "render_seconds": outcome.seconds.get("render"),
+        "render": {**outcome.settings, **dict(column.options), "build_seconds": outcome.seconds.get("build")},
+        "image": path.name,
+    }
+    text = json.dumps(record, indent=1)
+    exr.replace_atomically(path.with_suffix(".json"), lambda tmp: tmp.write_text(text))
+    return f"renders/{path.name}"
+
+
+def render_cell(r: int, c: int, row, column, task, outcome, renders: Path):
+    """The sheet cell of one render, its JSON record and its CSV line."""
+    seconds = outcome.seconds.get("render")
+    timing = column.label
+    if seconds is not None:
+        timing += f"  {seconds:.3f} s" if seconds < 0.1 else f"  {seconds:.2f} s"
+        timing += " (cached)" if outcome.cached else ""
+    widest = f"{column.label}  000.000 s (cached)"
+    cell = sheet.Cell([row.preset, timing, row.varying], rgba=outcome.rgba, error=outcome.error, widest=widest)
+    record = {"row": r, "column": c, "renderer": column.renderer, "options": dict(column.options), "key": task.key}
+    record |= {"cached": outcome.cached, "error": outcome.error, "seconds": outcome.seconds}
+    record |= {"settings": outcome.settings, "render": None}
+    if outcome.rgba is not None:
+        record["render"] = export_render(renders, row, column, outcome)
+    line = {"kind": "render", "row": row.id, "a": column.label, "b": "", "seconds": seconds}
+    line |= {"build_seconds": outcome.seconds.get("build"), "cached": outcome.cached, "error": outcome.error}
+    return cell, record, line
+
+
+def difference_cell(r: int, c: int, row, first, column, base, outcome):
+    """The sheet cell of |first - column| with its figures (metrics.compare), its record and CSV line."""
+    title = f"|{first.label} - {column.label}|"
+    figures = {"row": r, "column": c, "a": first.label, "b": column.label, "error": None}
+    if base.rgba is None or outcome.rgba is None:
+        figures["error"] = f"no comparison: {first.label if base.rgba is None else column.label} failed"
+        cell = sheet.Cell([row.preset, title, row.varying], error=figures["error"])
+    else:
+        figures |= metrics.compare(base.rgba, outcome.rgba)
+        notes = sheet.figure_lines(figures)
+        cell = sheet.Cell([row.preset, title, row.varying], diff=(base.rgba, outcome.rgba), notes=notes)
+    line = {"kind": "difference", "row": row.id, **{k: v for k, v in figures.items() if k not in ("row", "column")}}
+    return cell, figures, line
+
+
+def build(args, argv: list[str], p: sheet_plans.Plan) -> int:
+    """Render every cell (cached, in `--jobs` processes), compose the sheet and write its files."""
+    start = time.perf_counter()
+    jobs, reason = args.jobs, cells.serial_reason()
+    if jobs > 1 and reason:
+        print(f"note: the cells render in this process (--jobs 1): {reason}")
+        jobs = 1
+    tasks = [cells.make_task(row.scene, col.renderer, col.options) for row in p.rows for col in p.columns]
+    store = cells.Cache(None if args.no_cache else (args.cache or args.out / "cache"))
+    args.out.mkdir(parents=True, exist_ok=True)
+    outcomes = cells.run(tasks, jobs, store, progress_printer(p))
+    renders = args.out / "renders"
+    renders.mkdir(exist_ok=True)
+    n = len(p.columns)
+    grid, records, comparisons, table = [], [], [], []
+    for r, row in enumerate(p.rows):
+        results, line = outcomes[r * n : (r + 1) * n], []
+        for c, column in enumerate(p.columns):
+            cell, record, csv_line = render_cell(r, c, row, column, tasks[r * n + c], results[c], renders)
+            line.append(cell)
+            records.append(record)
+            table.append(csv_line)
+        for c, column in enumerate(p.columns[1:], start=1):
+            cell, figures, csv_line = difference_cell(r, n + c - 1, row, p.columns[0], column, results[0], results[c])
+            line.append(cell)
+            comparisons.append(figures)
+            table.append(csv_line)
+        grid.append(line)
+    needs_blender = any(RENDERERS[c.renderer].needs_blender for c in p.columns)
+    blender = (cells.blender_version() if needs_blender else None) or "not used"
+    command = rebuild_command(argv)
+    today = datetime.date.today().isoformat()
+    summaries = "; ".join(f"{c.renderer}: {RENDERERS[c.renderer].summary}" for c in p.columns)
+    footer = [*sheet.footer(blender, today, command), summaries, *p.notes]
+    composed = sheet.compose(grid, p.title, footer, [row.title for row in p.rows])
+    for item in records + comparisons:
+        item["box"] = composed.images.get((item["row"], item["column"]))
+        item["label_box"] = composed.labels[item["row"], item["column"]]
+    failed = sum(1 for o in outcomes if o.error)
+    record = {
+        "sheet": p.name,
+        "title": p.title,
+        "command": command,
+        "argv": argv,
+        "blender": blender,
+        "date": today,
+        "code_version": cells.code_version(),
+        "resolution": list(args.size),
+        "columns": [{"renderer": c.renderer, "options": dict(c.options), "label": c.label} for c in p.columns],
+        "rows": [{"id": row.id, "title": row.title, "preset": row.preset, "varying": row.varying} for row in p.rows],
+        "cells": records,
+        "comparisons": comparisons,
+        "cache": {
+            "folder": None if store.folder is None else str(store.folder),
+            "hits": sum(o.cached for o in outcomes),
+            "renders": len({t.key for t, o in zip(tasks, outcomes, strict=True) if not o.cached}),
+            "failed": failed,
+        },
+        "jobs": jobs,
+        "heat_map": {"of": "largest channel of |A - B|", "scale": "log10", "range": [10**e for e in sheet.LOG_RANGE]},
+        "png": sheet.PNG_TRANSFORM,
+        "image_size": [composed.display.shape[1], composed.display.shape[0]],
+        "notes": p.notes,
+        "seconds": {"wall": time.perf_counter() - start},
+    }
+    paths = sheet.save(composed, args.out / (args.name or p.name), record, table)
+    hits, wall = record["cache"]["hits"], record["seconds"]["wall"]
+    print(f"{len(tasks)} cells: {hits} from the cache, {failed} failed; {wall:.1f} s with --jobs {jobs}")
+    print(f"sheet: {paths['png'].resolve()} (+ .exr .json .csv)")
+    return 1 if failed else 0
+
+
+def rebuild_command(argv: list[str]) -> str:
+    """The command line that rebuilds the sheet; --jobs is left out, as it changes nothing on the sheet."""
+    kept, skip = [], False
+    for arg in argv:
+        if skip or arg.startswith("--jobs="):
+            skip = False
+        elif arg == "--jobs":
+            skip = True
+        else:
+            kept.append(arg)
+    return shlex.join(["python", "samples/sheets.py", *kept])
+
+
+def main(argv: list[str]) -> int:
+    args = arguments(argv)
+    return build(args, argv, plan(args))
+
+
+if __name__ == "__main__":
+    argv = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else sys.argv[1:]
+    sys.exit(main(argv))

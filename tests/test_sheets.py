@@ -1,0 +1,211 @@
+"""samples/sheets.py as a user runs it: the grid, its files and figures, failures, --jobs and the cache.
+
+Small renders (64 x 32) keep it quick. Tests that need a fake renderer call sheets.main in this process
+(--jobs 1), where a monkeypatched registry is seen; the rest run the script as a user does.
+"""
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import OpenImageIO as oiio
+import pytest
+import sheets
+
+from illumination_lab.addon.renderers import RENDERERS, Renderer, Result
+from illumination_lab.core import exr, metrics, presets, reference, sheet, sheet_plans
+
+SCRIPT = Path(__file__).resolve().parents[1] / "samples" / "sheets.py"
+SMALL = ["--size", "64", "32"]
+BACKGROUND_8BIT = round(sheet.BACKGROUND * 255)
+
+
+def run(*args, cwd=None):
+    return subprocess.run([sys.executable, str(SCRIPT), *map(str, args)], capture_output=True, text=True, cwd=cwd)
+
+
+def png(path: Path) -> np.ndarray:
+    return oiio.ImageBuf(str(path)).get_pixels(oiio.UINT8)
+
+
+def crop(image: np.ndarray, box) -> np.ndarray:
+    x, y, w, h = box
+    return image[y : y + h, x : x + w]
+
+
+def halved(desc):
+    rgba = reference.render(desc)
+    rgba[..., :3] *= 0.5
+    return Result(rgba, desc, {"build": 0.0, "render": 0.0}, {"engine": "reference x 0.5"})
+
+
+def broken(desc):
+    raise RuntimeError("boom: the test renderer always fails")
+
+
+@pytest.fixture
+def fake_renderers(monkeypatch):
+    monkeypatch.setitem(RENDERERS, "halved", Renderer("halved", "the reference at half intensity", halved, False))
+    monkeypatch.setitem(RENDERERS, "broken", Renderer("broken", "a renderer that raises", broken, False))
+
+
+def test_two_presets_by_three_renderers(bpy, fake_renderers, tmp_path, capsys):
+    argv = ["slides", "--preset", "ambient", "--preset", "phong-n", "--renderers", "nodes,reference,halved"]
+    assert sheets.main([*argv, *SMALL, "--out", str(tmp_path), "--jobs", "1"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    progress = [line for line in lines if line.startswith("[")]
+    assert [line.split("]")[0] for line in progress] == [f"[{i}/6" for i in range(1, 7)]
+    assert all(" s, ETA " in line for line in progress) and "ambient / nodes" in progress[0]
+
+    text = (tmp_path / "slides.json").read_text()
+    record = json.loads(text)
+    assert json.dumps(record, indent=1, allow_nan=False) + "\n" == text  # strict JSON that round-trips
+    assert record["cache"] == {"folder": str(tmp_path / "cache"), "hits": 0, "renders": 6, "failed": 0}
+    assert record["command"].startswith("python samples/sheets.py slides --preset ambient")
+
+    # Pixel size: 2 rows x (3 renders + 2 differences); each row is its label lines, the image, the
+    # figures and a gap; then the colour bar and the footer.
+    image, grid = png(tmp_path / "slides.png"), exr.read(tmp_path / "slides.exr")
+    width, height = record["image_size"]
+    assert image.shape == (height, width, 3) and grid.shape == (height, width, 4)
+    boxes = [c["box"] for c in record["cells"] + record["comparisons"]]
+    assert len(boxes) == 10 and all(b[2:] == [64, 32] for b in boxes)
+    assert len({b[0] for b in boxes}) == 5 and len({b[1] for b in boxes}) == 2
+    row_h = 3 * sheet.LINE + 4 + 32 + 3 * sheet.LINE + sheet.PAD
+    assert sorted({b[1] for b in boxes})[1] - sorted({b[1] for b in boxes})[0] == row_h
+    footer_lines = (height - (2 * sheet.PAD + 2 * sheet.LINE + 2 * row_h + 3 * sheet.LINE + 14)) / sheet.LINE
+    assert footer_lines == int(footer_lines) and 4 <= footer_lines <= 12
+
+    # Labels: ink on every label line of every cell.
+    for cell in record["cells"] + record["comparisons"]:
+        x, y, w, _ = cell["label_box"]
+        for k in range(3):
+            line = image[y + k * sheet.LINE : y + (k + 1) * sheet.LINE, x : x + w]
+            assert (np.abs(line.astype(int) - BACKGROUND_8BIT) > 60).any(axis=-1).sum() > 20, (cell, k)
+
+    # The EXR holds the renders exactly, and the differences of exactly those renders.
+    renders = {}
+    for cell in record["cells"]:
+        rgba = exr.read(tmp_path / cell["render"])
+        np.testing.assert_array_equal(crop(grid, cell["box"]), rgba)
+        renders[cell["row"], cell["renderer"]] = rgba
+    for r, name in enumerate(("ambient", "phong-n")):
+        expected = reference.render(presets.get(name).scene((64, 32)))
+        np.testing.assert_array_equal(renders[r, "reference"], expected)
+        np.testing.assert_array_equal(renders[r, "halved"][..., :3], expected[..., :3] * 0.5)
+    for comp in record["comparisons"]:
+        a, b = renders[comp["row"], "nodes"], renders[comp["row"], comp["b"]]
+        d, _ = sheet.difference(a, b)
+        np.testing.assert_array_equal(crop(grid, comp["box"])[..., :3], d.astype(np.float32))
+        expected = metrics.compare(a, b)
+        assert {k: comp[k] for k in expected} == {
+            **expected,
+            "psnr": None if math.isinf(expected["psnr"]) else expected["psnr"],
+        }
+    assert record["comparisons"][0]["max_abs"] == 0.0  # T1: the node path is exact
+    assert 0.4 < record["comparisons"][1]["max_abs"] < 0.5  # T1 halved: the brightest sphere, 0.8 -> 0.4
+
+    rows = (tmp_path / "slides.csv").read_text().splitlines()
+    assert rows[0] == f"# rebuild: {record['command']}" and len(rows) == 2 + 10
+    assert (tmp_path / "renders" / "phong-n-nodes.json").is_file()
+
+
+def test_a_failing_renderer_marks_its_cell_and_exits_1(fake_renderers, tmp_path, capsys):
+    argv = ["slides", "--preset", "ambient", "--renderers", "reference,broken", *SMALL, "--out", str(tmp_path)]
+    assert sheets.main(argv) == 1
+    assert "FAILED (RuntimeError: boom" in capsys.readouterr().out
+    record = json.loads((tmp_path / "slides.json").read_text())
+    ok, failed = record["cells"]
+    assert ok["error"] is None and failed["error"] == "RuntimeError: boom: the test renderer always fails"
+    assert failed["render"] is None and failed["box"] is None
+    assert record["comparisons"][0]["error"] == "no comparison: broken failed"
+    assert record["cache"]["failed"] == 1
+    # The message is drawn where the image would be, in the failure colour.
+    image = png(tmp_path / "slides.png").astype(int)
+    x, y, w, h = failed["label_box"]
+    below = image[y + h : y + h + 32, x : x + w]
+    red = (below[..., 0] > 200) & (below[..., 1] < 140)
+    assert red.sum() > 50
+    assert (tmp_path / "slides.exr").is_file() and (tmp_path / "slides.csv").is_file()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (("slides", "--preset", "glossy"), "unknown preset 'glossy'"),
+        (("slides", "--renderers", "nodes,povray"), "unknown renderer 'povray'"),
+        (("sweep", "--sweep", "shininess=1,2"), "unknown material parameter 'shininess'"),
+        (("sweep", "--sweep", "ks=0.5,2"), "ks = 2.0 is out of range"),
+        (("sweep",), "--sweep KEY=V1,V2,... is needed by the sweep sheet"),
+    ],
+)
+def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, args, message):
+    out = run(*args, *SMALL, "--out", tmp_path / "out", cwd=tmp_path)
+    assert out.returncode == 2
+    assert message in out.stderr and len(out.stderr.strip().splitlines()) == 1
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_jobs_2_and_jobs_1_give_identical_sheets(tmp_path):
+    common = ["slides", "--preset", "phong-n", "--preset", "rgb", "--renderers", "nodes,reference", *SMALL]
+    for jobs in (1, 2):
+        out = run(*common, "--no-cache", "--jobs", jobs, "--out", tmp_path / f"j{jobs}")
+        assert out.returncode == 0, out.stderr
+    one, two = (json.loads((tmp_path / f"j{j}" / "slides.json").read_text()) for j in (1, 2))
+    assert (one["jobs"], two["jobs"]) == (1, 2) and one["command"] == two["command"].replace("/j2", "/j1")
+    np.testing.assert_array_equal(exr.read(tmp_path / "j1/slides.exr"), exr.read(tmp_path / "j2/slides.exr"))
+    assert one["comparisons"] == two["comparisons"]
+    for a, b in zip(one["cells"], two["cells"], strict=True):
+        assert {**a, "seconds": None, "key": None} == {**b, "seconds": None, "key": None}  # keys: see the cache test
+    # The PNGs differ only in the render times printed in the labels, and in the footer's --out.
+    a, b = png(tmp_path / "j1/slides.png"), png(tmp_path / "j2/slides.png")
+    same = np.ones(a.shape[:2], bool)
+    for cell in one["cells"]:
+        x, y, w, h = cell["label_box"]
+        same[y : y + h, x : x + w] = False
+    same[-(sheet.PAD + 4 * sheet.LINE) :] = False
+    np.testing.assert_array_equal(a[same], b[same])
+
+
+def test_rerun_renders_nothing_and_a_changed_value_only_its_row(bpy, tmp_path, capsys):
+    def sweep(values):
+        argv = ["sweep", "--preset", "phong-ks", "--sweep", f"n={values}", *SMALL, "--out", str(tmp_path)]
+        assert sheets.main([*argv, "--jobs", "1"]) == 0
+        return json.loads((tmp_path / "sweep-phong-ks-n.json").read_text())
+
+    first = sweep("5,20")
+    assert first["cache"]["hits"] == 0 and first["cache"]["renders"] == 4
+    again = sweep("5,20")
+    assert again["cache"]["hits"] == 4 and again["cache"]["renders"] == 0
+    assert again["comparisons"] == first["comparisons"]
+    assert capsys.readouterr().out.count(": cached") == 4
+    changed = sweep("5,40")
+    assert changed["cache"]["hits"] == 2 and changed["cache"]["renders"] == 2
+    assert [c["cached"] for c in changed["cells"]] == [True, True, False, False]
+    assert changed["comparisons"][0] == first["comparisons"][0] and [r["title"] for r in changed["rows"]] == [
+        "n = 5",
+        "n = 40",
+    ]
+
+
+def test_term_breakdown_adds_one_term_per_row():
+    plan = sheet_plans.term_breakdown("fog", (64, 32), [sheet_plans.Column("nodes")])
+    terms = [(r.scene.options.diffuse, r.scene.options.specular, r.scene.options.attenuation) for r in plan.rows]
+    assert terms == [(False, False, False), (True, False, False), (True, True, False), *[(True, True, True)] * 2]
+    assert [r.scene.fog.enabled for r in plan.rows] == [False] * 4 + [True]
+    assert all(r.scene.options.ambient for r in plan.rows)
+    # The fog preset's light has c = 1, 0, 0 (f_at = 1): from the attenuation step on it takes F1's.
+    assert [r.scene.lights[0].c3 for r in plan.rows] == [0.0] * 3 + [presets.ATTENUATION_LIGHT.c3] * 2
+    assert plan.notes and "F1" in plan.notes[0]
+
+
+def test_sweep_sets_every_material_and_parses_colours():
+    key, values = sheet_plans.parse_sweep("Od=1:0:0,0.5")
+    assert key == "Od" and values == [(1.0, 0.0, 0.0), (0.5, 0.5, 0.5)]
+    plan = sheet_plans.sweep("rgb", "n", [1.0, 200.0], (64, 32), [sheet_plans.Column("reference")])
+    assert [{m.n for m in r.scene.materials.values()} for r in plan.rows] == [{1.0}, {200.0}]
+    with pytest.raises(ValueError, match="takes 3 number"):
+        sheet_plans.parse_sweep("Os=1:0")
