@@ -32,9 +32,10 @@ def built_collection(scene: bpy.types.Scene) -> bpy.types.Collection | None:
 def build_scene(desc: Scene, scene: bpy.types.Scene, path: str = "local") -> bpy.types.Collection:
     """Make `scene` show `desc`: camera, lights, objects and their materials, settings, black world.
 
-    `path` "local" gives the slide materials (the local model as node groups, live); "cycles" and
-    "cycles-occluded" give term-matched BSDFs and light node trees (nodes/cycles.py), the latter with
-    occluded ambient, built from the description's values for one render.
+    `path` "local" gives the slide materials (the local model as node groups, live), "local-shadow"
+    the same with each light's ray-traced visibility (S16, OSL: see addon/osl_render.py); "cycles"
+    and "cycles-occluded" give term-matched BSDFs and light node trees (nodes/cycles.py), the latter
+    with occluded ambient, built from the description's values for one render.
     """
     created: list[tuple[bpy.types.ID, str]] = []  # every new block and the name it should end up with
     old = built_collection(scene)
@@ -53,22 +54,22 @@ def build_scene(desc: Scene, scene: bpy.types.Scene, path: str = "local") -> bpy
         if old is not None:
             scene.collection.children.link(old)
         _restore_scene_state(scene, saved)
-        if path == "local":
+        if path.startswith("local"):
             _rebuild_light_rigs(scene)  # bound to the lights that are back
         raise
     if old is not None:
         remove_collection(old)
     for block, name in created:  # the old blocks are gone: take their names
         block.name = name
-    if path == "local":
+    if path.startswith("local"):
         _rebuild_light_rigs(scene)  # their nodes are named after the lights
     return coll
 
 
 def _rebuild_light_rigs(scene) -> None:
-    for tree_type in (groups.SHADER, groups.GEOMETRY):
-        if groups.named(groups.LIGHTS, tree_type) in bpy.data.node_groups:
-            groups.lights_group(scene, tree_type)
+    for tree_type, shadowed in ((groups.SHADER, False), (groups.GEOMETRY, False), (groups.SHADER, True)):
+        if groups.named(groups.LIGHTS, tree_type, shadowed) in bpy.data.node_groups:
+            groups.lights_group(scene, tree_type, shadowed)
     groups.purge_unused()
 
 
@@ -130,7 +131,7 @@ def _build_into(desc: Scene, scene, coll, created, path: str) -> None:
     _camera(desc, scene, coll, created)
     for light in desc.lights:
         data = _light(light, coll, created)
-        if path != "local":
+        if path.startswith("cycles"):
             cycles.light_tree(data, light, desc.options)
     settings.ambient = desc.ambient
     for term in ("intrinsic", "ambient", "diffuse", "specular", "attenuation"):
@@ -143,11 +144,15 @@ def _build_into(desc: Scene, scene, coll, created, path: str) -> None:
 
     shapes = {ob.material: ob.shape for ob in desc.objects}
     materials = {}
-    if path == "local":
-        groups.lights_group(scene)
+    if path.startswith("local"):
+        shadowed = path == "local-shadow"
+        groups.lights_group(scene, groups.SHADER, shadowed)
         shading = groups.mesh_shading_group(scene) if "mesh" in shapes.values() else None
         keys = {key: model_key(m.shading, shapes.get(key, "sphere")) for key, m in desc.materials.items()}
-        models = {k: groups.model_group(scene, k) for k in set(keys.values())}
+        # Flat and Gouraud sum their lights per face or vertex: shadow rays cannot apply to them.
+        models = {
+            k: groups.model_group(scene, k, shadowed and k in ("phong", "mesh-phong")) for k in set(keys.values())
+        }
         for key, m in desc.materials.items():
             materials[key] = make_material(key, m, models[keys[key]])
             created.append((materials[key], key))
@@ -174,7 +179,7 @@ def _build_into(desc: Scene, scene, coll, created, path: str) -> None:
         slot = obj.material_slots[0]
         slot.link = "OBJECT"
         slot.material = materials[ob.material]
-        if ob.shape == "mesh" and path == "local":
+        if ob.shape == "mesh" and path.startswith("local"):
             bind_mesh_shading(obj, shading, materials[ob.material], scene.camera)
         tag = getattr(obj, ATTRIBUTE)
         tag.shape, tag.radius, tag.segments, tag.rings, tag.size = (

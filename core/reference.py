@@ -63,9 +63,10 @@ def _plane_hits(ob: Object, origins, dirs, near):
     return np.where(inside & np.isfinite(t) & (t > near), t, np.inf)
 
 
-def nearest_hit(scene: Scene, origins: np.ndarray, dirs: np.ndarray, near) -> dict[str, np.ndarray]:
+def nearest_hit(scene: Scene, origins: np.ndarray, dirs: np.ndarray, near, skip=None) -> dict[str, np.ndarray]:
     """The nearest object each ray (..., 3) meets beyond distance `near`: distance t (inf on a miss),
-    object index (-1 on a miss), and for polygon meshes the triangle and its barycentric (u, v)."""
+    object index (-1 on a miss), and for polygon meshes the triangle and its barycentric (u, v).
+    `skip`, per ray, names an object index the ray ignores."""
     shape = dirs.shape[:-1]
     near = np.broadcast_to(np.asarray(near, float), shape)
     best_t, index = np.full(shape, np.inf), np.full(shape, -1)
@@ -77,7 +78,7 @@ def nearest_hit(scene: Scene, origins: np.ndarray, dirs: np.ndarray, near) -> di
             bound = np.isfinite(_sphere_hits(ob, origins, dirs, np.zeros(shape)))
             t, tk, uvk = np.full(shape, np.inf), np.full(shape, -1), np.zeros((*shape, 2))
             t[bound], tk[bound], uvk[bound] = intersect(polygon_mesh(ob), origins[bound], dirs[bound], near[bound])
-        closer = t < best_t
+        closer = (t < best_t) if skip is None else (t < best_t) & (skip != k)
         best_t, index = np.where(closer, t, best_t), np.where(closer, k, index)
         if tk is not None:
             tri, uv = np.where(closer, tk, tri), np.where(closer[..., None], uvk, uv)
@@ -102,12 +103,17 @@ def geometry(scene: Scene) -> dict[str, np.ndarray]:
     return {"P": P, "N": N, "index": index, "tri": hit["tri"], "uv": hit["uv"]}
 
 
-def visibility(scene: Scene, P: np.ndarray, N: np.ndarray, light, offset: float = SHADOW_OFFSET) -> np.ndarray:
+def visibility(
+    scene: Scene, P: np.ndarray, N: np.ndarray, light, offset: float = SHADOW_OFFSET, own=None
+) -> np.ndarray:
     """S16's blocking factor: 1 where the light is visible from P, else 0, as (..., 1).
 
-    The shadow ray starts SHADOW_OFFSET along the normal (facing the viewer), so a surface never
-    shadows itself through rounding ("shadow acne", S17), and ends at the light (point, spot) or
-    never (directional). A caller may pass its own `offset` (core.whitted scales it to the scene).
+    The shadow ray starts `offset` along the normal (facing the viewer), so a surface never shadows
+    itself through rounding ("shadow acne", S17), and ends at the light (point, spot) or never
+    (directional). A caller may pass its own `offset` (core.whitted scales it to the scene). `own`,
+    per point, is the object the point lies on: every shape here is convex, so it cannot shadow its
+    own lit side, and skipping it also spares points taken from Blender's mesh, which lie up to the
+    tessellation's sagitta inside the exact sphere.
     """
     start = P + offset * N
     if light.type == "directional":
@@ -117,7 +123,7 @@ def visibility(scene: Scene, P: np.ndarray, N: np.ndarray, light, offset: float 
         to_light = np.asarray(light.location, float) - start
         reach = np.linalg.norm(to_light, axis=-1)
         dirs = model.normalize(to_light)
-    blocked = nearest_hit(scene, start, np.ascontiguousarray(dirs), 0.0)["t"] < reach
+    blocked = nearest_hit(scene, start, np.ascontiguousarray(dirs), 0.0, own)["t"] < reach
     return (~blocked)[..., None].astype(float)
 
 
@@ -153,7 +159,8 @@ def _mesh_intensity(scene: Scene, ob: Object, P, tri, uv, shadows: bool = False)
         return np.sum(w * vertex[corners], axis=1)
     N = model.normalize(np.sum(w * poly.vertex_normals[corners], axis=1))
     V = view_vectors(cam, P)[0]
-    seen = [visibility(scene, P, N, li) for li in scene.lights] if shadows else None
+    own = scene.objects.index(ob)
+    seen = [visibility(scene, P, N, li, own=own) for li in scene.lights] if shadows else None
     return model.intensity(P, N, V, m, *args, seen)
 
 
@@ -172,7 +179,7 @@ def _shade(scene: Scene, P, N, index, tri=None, uv=None, shadows: bool = False) 
                 tk, uvk = tri[mask], uv[mask]
             I = _mesh_intensity(scene, ob, P[mask], tk, uvk, shadows)
         else:
-            seen = [visibility(scene, P[mask], N[mask], li) for li in scene.lights] if shadows else None
+            seen = [visibility(scene, P[mask], N[mask], li, own=k) for li in scene.lights] if shadows else None
             I = model.intensity(P[mask], N[mask], V[mask], m, scene.lights, scene.ambient, scene.options, seen)
         rgba[mask, :3] = model.finish(I, Z[mask], scene.fog, scene.options)
         rgba[mask, 3] = 1.0

@@ -61,8 +61,9 @@ def spot_factor(g: Graph, L, D, spot_size, exponent):
     return g.mul(g.math("POWER", g.math("MAXIMUM", cos_angle, 0.0), exponent, label="(−L·D)^p"), inside, label="spot")
 
 
-def light(g: Graph, kind: str, P, N, V, Kd, Ks, n, terms: dict[str, Value], src: dict[str, Value]):
-    """One light's f_at I_L (k_d O_d (N.L) + k_s O_s (R.V)^n) (S7, S10, S12). `src` holds its sockets."""
+def light(g: Graph, kind: str, P, N, V, Kd, Ks, n, terms: dict[str, Value], src: dict[str, Value], visible=1.0):
+    """One light's f_at I_L (k_d O_d (N.L) + k_s O_s (R.V)^n) (S7, S10, S12). `src` holds its sockets;
+    `visible` is S16's blocking factor (1: no shadows)."""
     if kind == "directional":
         L = g.vec("NORMALIZE", g.scale(light_axis(g, src["rotation"]), -1.0), label="L = −D")
         factor = 1.0
@@ -76,7 +77,7 @@ def light(g: Graph, kind: str, P, N, V, Kd, Ks, n, terms: dict[str, Value], src:
             D = light_axis(g, src["rotation"])
             factor = g.mul(factor, spot_factor(g, L, D, src["spot_size"], src["spot_exponent"]))
     shade = phong_terms(g, N, L, V, Kd, Ks, n, terms["diffuse"], terms["specular"])
-    strength = g.mul(src["power"], factor, label="power × f_at")
+    strength = g.mul(g.mul(src["power"], factor, label="power × f_at"), visible, label="× visible (S16)")
     return g.vmul(shade, g.scale(src["color"], strength, label="I_L f_at"), label="light")
 
 

@@ -66,9 +66,10 @@ SOURCES = {
 }
 
 
-def named(name: str, tree_type: str) -> str:
-    """Shader and geometry node versions of a group share its name, the latter marked "(GN)"."""
-    return name if tree_type == SHADER else f"{name} (GN)"
+def named(name: str, tree_type: str, shadowed: bool = False) -> str:
+    """Shader and geometry node versions of a group share its name, the latter marked "(GN)"; the
+    versions with shadow rays (S16, OSL) are marked "(S16)"."""
+    return name + ("" if tree_type == SHADER else " (GN)") + (" (S16)" if shadowed else "")
 
 
 def build_group(name: str, build: Callable[[bpy.types.NodeTree], None], tree_type: str = SHADER):
@@ -100,9 +101,10 @@ def _io(tree) -> tuple[bpy.types.Node, bpy.types.Node]:
     return g.node("NodeGroupInput"), g.node("NodeGroupOutput")
 
 
-def light_group(kind: str, tree_type: str = SHADER) -> bpy.types.NodeTree:
-    """The shared group of one light type: f_at I_L (k_d O_d (N.L) + k_s O_s (R.V)^n)."""
-    name = named(LIGHT_GROUPS[kind], tree_type)
+def light_group(kind: str, tree_type: str = SHADER, shadowed: bool = False) -> bpy.types.NodeTree:
+    """The shared group of one light type: f_at I_L (k_d O_d (N.L) + k_s O_s (R.V)^n), times the
+    light's ray-traced visibility when `shadowed`."""
+    name = named(LIGHT_GROUPS[kind], tree_type, shadowed)
     if (tree := current(name)) is not None:
         return tree
 
@@ -118,7 +120,13 @@ def light_group(kind: str, tree_type: str = SHADER) -> bpy.types.NodeTree:
         s = gin.outputs
         terms = {t: s[t.capitalize()] for t in ("diffuse", "specular", "attenuation")}
         src = {key: s[SOURCE[key][0]] for key in SOURCES[kind]}
-        out = formulas.light(g, kind, s["P"], s["N"], s["V"], s["Kd"], s["Ks"], s["n"], terms, src)
+        visible = 1.0
+        if shadowed:
+            from . import osl  # only where OSL runs (addon/osl_render.py)
+
+            axis = formulas.light_axis(g, src["rotation"]) if "rotation" in src else None
+            visible = osl.visibility(g, kind, position=src.get("position"), direction=axis)
+        out = formulas.light(g, kind, s["P"], s["N"], s["V"], s["Kd"], s["Ks"], s["n"], terms, src, visible)
         g.feed(gout.inputs["Color"], out)
 
     return build_group(name, build, tree_type)
@@ -135,7 +143,7 @@ def lights_signature(scene: bpy.types.Scene) -> str:
     return ";".join(f"{o.name}:{o.data.type}" for o in scene_lights(scene))
 
 
-def lights_group(scene: bpy.types.Scene, tree_type: str = SHADER) -> bpy.types.NodeTree:
+def lights_group(scene: bpy.types.Scene, tree_type: str = SHADER, shadowed: bool = False) -> bpy.types.NodeTree:
     """IL Lights: the sum over the scene's lights, each a light-group node driven by its light object."""
 
     def build(tree):
@@ -147,7 +155,7 @@ def lights_group(scene: bpy.types.Scene, tree_type: str = SHADER) -> bpy.types.N
         total = ZERO
         for obj in scene_lights(scene):
             kind = BLENDER_LIGHT_KINDS[obj.data.type]
-            node = g.group(light_group(kind, tree_type), f"{obj.name} ({kind})")
+            node = g.group(light_group(kind, tree_type, shadowed), f"{obj.name} ({kind})")
             node.name = obj.name
             for label, *_ in SHADING:
                 g.feed(node.inputs[label], gin.outputs[label])
@@ -155,10 +163,10 @@ def lights_group(scene: bpy.types.Scene, tree_type: str = SHADER) -> bpy.types.N
             total = g.vadd(total, node.outputs["Color"], label="Σ lights")
         g.feed(gout.inputs["Color"], total)
 
-    tree = build_group(named(LIGHTS, tree_type), build, tree_type)
+    tree = build_group(named(LIGHTS, tree_type, shadowed), build, tree_type)
     tree["il_signature"] = lights_signature(scene)
     for name in LIGHT_GROUPS.values():  # light types the scene no longer has
-        unused = bpy.data.node_groups.get(named(name, tree_type))
+        unused = bpy.data.node_groups.get(named(name, tree_type, shadowed))
         if unused is not None and unused.users == 0:
             bpy.data.node_groups.remove(unused)
     return tree
@@ -173,10 +181,10 @@ def purge_unused() -> None:
 def sync_lights(scene: bpy.types.Scene) -> None:
     """Rebuild every light rig whose lights no longer match the scene's (both tree types)."""
     signature = lights_signature(scene)
-    for tree_type in (SHADER, GEOMETRY):
-        rig = bpy.data.node_groups.get(named(LIGHTS, tree_type))
+    for tree_type, shadowed in ((SHADER, False), (GEOMETRY, False), (SHADER, True)):
+        rig = bpy.data.node_groups.get(named(LIGHTS, tree_type, shadowed))
         if rig is not None and rig.get("il_signature") != signature:
-            lights_group(scene, tree_type)
+            lights_group(scene, tree_type, shadowed)
 
 
 def _bind_light(tree, node, obj: bpy.types.Object, kind: str) -> None:
@@ -225,12 +233,12 @@ def _scene_values(g: Graph, tree, scene) -> dict:
     return out
 
 
-def _intensity(g: Graph, tree_type: str, env: dict, m: dict, P_, N, V):
+def _intensity(g: Graph, tree_type: str, env: dict, m: dict, P_, N, V, shadowed: bool = False):
     """I of S2-S10 at the points P_ with normals N and view vectors V, for material sockets m."""
     Od = formulas.checker(g, P_, m["Od"], m["Od2"], m["checker"])
     Kd = g.scale(Od, m["kd"], label="k_d O_d")
     Ks = g.scale(m["Os"], m["ks"], label="k_s O_s")
-    rig = g.group(bpy.data.node_groups[named(LIGHTS, tree_type)], "Σ lights (S10)")
+    rig = g.group(bpy.data.node_groups[named(LIGHTS, tree_type, shadowed)], "Σ lights (S10)")
     for name, value in (
         ("P", P_),
         ("N", N),
@@ -253,10 +261,11 @@ def _material_inputs(tree) -> None:
         add_param_socket(tree, p)
 
 
-def model_group(scene: bpy.types.Scene, shading: str = "phong") -> bpy.types.NodeTree:
-    """The material's group for one shading model: I' of S2-S11 at the shading point, to an Emission."""
-    if current(named(LIGHTS, SHADER)) is None:
-        lights_group(scene)
+def model_group(scene: bpy.types.Scene, shading: str = "phong", shadowed: bool = False) -> bpy.types.NodeTree:
+    """The material's group for one shading model: I' of S2-S11 at the shading point, to an Emission.
+    `shadowed` multiplies each light by its ray-traced visibility (S16; Phong shading only)."""
+    if current(named(LIGHTS, SHADER, shadowed)) is None:
+        lights_group(scene, SHADER, shadowed)
 
     def build(tree):
         _material_inputs(tree)
@@ -273,14 +282,14 @@ def model_group(scene: bpy.types.Scene, shading: str = "phong") -> bpy.types.Nod
             N = geometry.outputs["Normal"]
             if shading == "mesh-phong":  # S15: the S14 vertex normals, interpolated, renormalised
                 N = g.vec("NORMALIZE", _attribute(g, ATTRIBUTES[shading], "Vector"), label="N (S15)")
-            I = _intensity(g, SHADER, env, m, geometry.outputs["Position"], N, geometry.outputs["Incoming"])
+            I = _intensity(g, SHADER, env, m, geometry.outputs["Position"], N, geometry.outputs["Incoming"], shadowed)
         else:  # S13 / S14: what IL Mesh Shading evaluated per face or vertex, interpolated by the renderer
             I = _attribute(g, ATTRIBUTES[shading], "Color")
         depth = g.node("ShaderNodeCameraData", "Camera Data").outputs["View Z Depth"]
         fogged = formulas.fog(g, I, depth, env["z_a"], env["z_b"], env["s_a"], env["s_b"], env["fog_color"], env["fog"])
         g.feed(gout.inputs["Color"], formulas.clamp01(g, fogged, env["clamp"]))
 
-    tree = build_group(MODELS[shading], build)
+    tree = build_group(named(MODELS[shading], SHADER, shadowed), build)
     tree["il_scene"] = scene.name
     return tree
 

@@ -8,10 +8,14 @@ from ..core import params as P
 from ..core.scene import Material
 from . import drivers
 from .graph import Graph, arrange
-from .groups import MESH_SHADING, MODELS
+from .groups import MESH_SHADING, MODELS, SHADER, named
 
 MODEL_NODE = "Illumination Model"  # the group node whose inputs are the material's parameters
-SHADING_OF = {name: ("phong" if key == "mesh-phong" else key) for key, name in MODELS.items()}
+SHADING_OF = {
+    named(name, SHADER, shadowed): ("phong" if key == "mesh-phong" else key)
+    for key, name in MODELS.items()
+    for shadowed in (False, True)
+}
 
 
 def model_key(shading: str, shape: str) -> str:

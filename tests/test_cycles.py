@@ -83,3 +83,41 @@ def test_settings_are_derived_from_what_the_scene_holds():
     many = presets.get("diffuse-ka").scene(SIZE)
     many.lights = many.lights * 8
     assert cycles.derived_settings(many, depth=4, spp=16)["use_light_tree"]
+
+
+def shadow_edges(desc, P, N, index, band: int = 1) -> np.ndarray:
+    """Pixels within `band` of a change of any light's visibility (the shadow outlines)."""
+    edge = np.zeros(index.shape, bool)
+    hit = index >= 0
+    for light in desc.lights:
+        seen = np.zeros(index.shape)
+        for k in np.unique(index[hit]):
+            mask = index == k
+            seen[mask] = reference.visibility(desc, P[mask], N[mask], light, own=k)[:, 0]
+        change = np.zeros_like(edge)
+        change[1:] |= seen[1:] != seen[:-1]
+        change[:-1] |= seen[1:] != seen[:-1]
+        change[:, 1:] |= seen[:, 1:] != seen[:, :-1]
+        change[:, :-1] |= seen[:, 1:] != seen[:, :-1]
+        edge |= ~metrics.interior(~change, band)
+    return edge
+
+
+@pytest.mark.parametrize("kind", ["point", "directional"])
+def test_osl_shadow_rays_match_the_numpy_blocking_factor(bpy, kind):
+    """S16b / Whitted depth 1: the local model times each light's ray-traced visibility, in OSL, equals
+    the numpy reference's shadow rays on Blender's own points, away from a 1-pixel band at the edges."""
+    desc = presets.get("shadows").scene((256, 128))
+    if kind == "directional":
+        desc.lights = [Light(name="Sun", type="directional", direction=(-0.5, 0.4, -0.75), color=(0.9, 0.9, 0.9))]
+    result = RENDERERS["cycles-local-shadow"].run(desc)
+    p = result.passes
+    P, N = p["Position"].astype(float), p["Normal"].astype(float)
+    shadowed = reference.shade_passes(desc, P, N, p["index"], shadows=True)
+    unshadowed = reference.shade_passes(desc, P, N, p["index"])
+    covered = result.rgba[..., 3] > 0
+    away = covered & ~shadow_edges(desc, P, N, p["index"])
+    assert np.abs(result.rgba[..., :3] - shadowed[..., :3])[away].max() <= 1e-5
+    in_shadow = away & (np.abs(shadowed - unshadowed)[..., :3].max(-1) > 0.05)
+    assert in_shadow.sum() > 100  # the scene really casts shadows, and they are where the reference says
+    assert away.sum() > 0.85 * covered.sum()  # the outline band is all that is left out
