@@ -126,5 +126,6 @@ RENDERERS: dict[str, Renderer] = {
         Renderer(
             "cycles-matched", "Cycles direct light, no shadows: the local terms", render_cycles_matched, True, ("spp",)
         ),
+        Renderer("cycles-local-shadow", "the local model with OSL shadow rays (S16b)", render_local_shadow, True),
     )
 }
