@@ -11,7 +11,7 @@ from mathutils import Matrix, Vector
 
 from ..core.scene import Scene
 from ..nodes import cycles, groups
-from ..nodes.material import bind_mesh_shading, make_material, model_key
+from ..nodes.material import bind_mesh_shading, drive_from, make_material, model_key, read_material
 from . import mesh
 from .properties import ATTRIBUTE
 
@@ -33,7 +33,8 @@ def build_scene(desc: Scene, scene: bpy.types.Scene, path: str = "local") -> bpy
     """Make `scene` show `desc`: camera, lights, objects and their materials, settings, black world.
 
     `path` "local" gives the slide materials (the local model as node groups, live), "local-shadow"
-    the same with each light's ray-traced visibility (S16, OSL: see addon/osl_render.py); "cycles"
+    the same with each light's ray-traced visibility (S16, OSL: see addon/osl_render.py),
+    "local-projected" the same plus planar projected shadow polygons on the ground (S16a); "cycles"
     and "cycles-occluded" give term-matched BSDFs and light node trees (nodes/cycles.py), the latter
     with occluded ambient, built from the description's values for one render.
     """
@@ -190,6 +191,9 @@ def _build_into(desc: Scene, scene, coll, created, path: str) -> None:
             ob.size,
         )
 
+    if path == "local-projected":
+        _planar_shadows(desc, scene, coll, created, materials)
+
     world = scene.world or _new(created, bpy.data.worlds, "IL World")
     world.color = (0.0, 0.0, 0.0)
     world.cycles.sampling_method = "NONE"  # a black world lights nothing: never spend light samples on it
@@ -200,6 +204,33 @@ def _build_into(desc: Scene, scene, coll, created, path: str) -> None:
     scene.world = world
     scene.render.resolution_x, scene.render.resolution_y = desc.camera.resolution
     scene.render.resolution_percentage = 100
+
+
+SHADOW_PASS_INDEX = 1000  # the planar shadow object's object index, told apart from the described objects
+
+
+def _planar_shadows(desc: Scene, scene, coll, created, materials) -> None:
+    """S16a: one object whose geometry nodes project every caster from the first light onto the ground."""
+    grounds = [ob for ob in desc.objects if ob.shape == "plane"]
+    if not grounds or not desc.lights:
+        raise ValueError("planar shadows need a ground (an object of shape 'plane') and a light")
+    objects = {o.pass_index: o for o in coll.objects if o.type == "MESH"}
+    index = {ob.name: k for k, ob in enumerate(desc.objects, start=1)}
+    ground = objects[index[grounds[0].name]]
+    casters = [objects[index[ob.name]] for ob in desc.objects if ob.shape != "plane"]
+    light = next(o for o in coll.objects if o.type == "LIGHT" and o.name.startswith(desc.lights[0].name))
+    source = materials[grounds[0].material]
+    shadow = make_material(f"{source.name} shadow", read_material(source), groups.model_group(scene, "shadow"))
+    created.append((shadow, shadow.name))
+    drive_from(shadow, source)
+    tree = groups.planar_shadow_group(casters, light, ground, shadow)
+    mesh_data = _new(created, bpy.data.meshes, groups.PLANAR_SHADOWS)
+    mesh_data.materials.append(shadow)
+    obj = _new(created, bpy.data.objects, groups.PLANAR_SHADOWS, mesh_data)
+    coll.objects.link(obj)
+    obj.pass_index = SHADOW_PASS_INDEX
+    modifier = obj.modifiers.new(groups.PLANAR_SHADOWS, "NODES")
+    modifier.node_group = tree  # it reads casters, light and ground through Object Info: live as they move
 
 
 def _camera(desc: Scene, scene, coll, created) -> None:

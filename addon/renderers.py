@@ -92,6 +92,29 @@ def render_cycles_matched(desc: Scene, spp: int = 16) -> Result:
     return run(desc, spp=spp, depth=0, shadows=False, occluded=False)
 
 
+def render_projected(desc: Scene) -> Result:
+    """The node path plus planar projected shadow polygons on the ground (S16a)."""
+    import bpy
+
+    from . import build, describe, render
+
+    start = time.perf_counter()
+    scene = build.lab_scene()
+    build.build_scene(desc, scene, "local-projected")
+    render.configure_emission_path(scene)
+    built = time.perf_counter() - start
+    passes, seconds = render.render_passes(scene)
+    passes["shadow"] = passes["index"] == build.SHADOW_PASS_INDEX - 1
+    passes["index"][passes["shadow"]] = -1
+    settings = {
+        "engine": "CYCLES",
+        "samples": 1,
+        "shadows": "planar projection (S16a)",
+        "blender": bpy.app.version_string,
+    }
+    return Result(passes.pop("rgba"), describe.describe(scene), {"build": built, "render": seconds}, settings, passes)
+
+
 def render_local_shadow(desc: Scene) -> Result:
     """The local model times each light's ray-traced visibility (S16b): Whitted depth 1, via OSL."""
     from .osl_render import render
@@ -127,5 +150,6 @@ RENDERERS: dict[str, Renderer] = {
             "cycles-matched", "Cycles direct light, no shadows: the local terms", render_cycles_matched, True, ("spp",)
         ),
         Renderer("cycles-local-shadow", "the local model with OSL shadow rays (S16b)", render_local_shadow, True),
+        Renderer("projected-shadow", "the local model with planar projected shadows (S16a)", render_projected, True),
     )
 }

@@ -81,6 +81,29 @@ def light(g: Graph, kind: str, P, N, V, Kd, Ks, n, terms: dict[str, Value], src:
     return g.vmul(shade, g.scale(src["color"], strength, label="I_L f_at"), label="light")
 
 
+def project_onto_plane(g: Graph, v, height, light_position, direction=None):
+    """S16a: where the ray from the light through v meets the plane z = height; for a directional light
+    (direction D), where the line through v along D meets it. Points at or above a point light's
+    height would project to infinity or behind it: the slides' scenes keep casters below the light."""
+    xyz = g.node("ShaderNodeSeparateXYZ", "v")
+    g.feed(xyz.inputs[0], v)
+    if direction is None:
+        lamp = g.node("ShaderNodeSeparateXYZ", "light")
+        g.feed(lamp.inputs[0], light_position)
+        t = g.math(
+            "DIVIDE",
+            g.math("SUBTRACT", height, lamp.outputs["Z"]),
+            g.math("SUBTRACT", xyz.outputs["Z"], lamp.outputs["Z"]),
+            label="t = (h − L_z)/(v_z − L_z)",
+        )
+        ray = g.vec("SCALE", g.vec("SUBTRACT", v, light_position), scale=t)
+        return g.vec("ADD", light_position, ray, label="L + (v − L) t")
+    d = g.node("ShaderNodeSeparateXYZ", "D")
+    g.feed(d.inputs[0], direction)
+    t = g.math("DIVIDE", g.math("SUBTRACT", height, xyz.outputs["Z"]), d.outputs["Z"], label="t = (h − v_z)/D_z")
+    return g.vec("ADD", v, g.vec("SCALE", direction, scale=t), label="v + D t")
+
+
 def fog(g: Graph, intensity, Z, z_a, z_b, s_a, s_b, color, enabled: Value = 1.0):
     """S8: I' = (1 - S) I + S I_B, S ramping from S_A at Z_A to S_B at Z_B, clamped to [0, 1]."""
     ramp = g.math("MAXIMUM", g.math("SUBTRACT", z_b, z_a), FOG_EPS, label="max(Z_B − Z_A, ε)")

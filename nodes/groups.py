@@ -34,6 +34,7 @@ MODELS = {
     "mesh-phong": "IL Phong Model (S15)",
     "gouraud": "IL Gouraud Model (S14)",
     "flat": "IL Flat Model (S13)",
+    "shadow": "IL Shadow Model (S16a)",  # a planar shadow polygon: the ground's colour without the light
 }
 MODEL = MODELS["phong"]
 ATTRIBUTES = {"mesh-phong": "il_normal", "gouraud": "il_gouraud", "flat": "il_flat"}
@@ -233,9 +234,15 @@ def _scene_values(g: Graph, tree, scene) -> dict:
     return out
 
 
-def _intensity(g: Graph, tree_type: str, env: dict, m: dict, P_, N, V, shadowed: bool = False):
-    """I of S2-S10 at the points P_ with normals N and view vectors V, for material sockets m."""
+def _intensity(g: Graph, tree_type: str, env: dict, m: dict, P_, N, V, shadowed: bool = False, lights: bool = True):
+    """I of S2-S10 at the points P_ with normals N and view vectors V, for material sockets m;
+    without `lights`, k_i + ambient only (what a planar shadow polygon shows, S16a)."""
     Od = formulas.checker(g, P_, m["Od"], m["Od2"], m["checker"])
+    intrinsic = g.scale(ONE, g.mul(m["ki"], env["intrinsic"]), label="k_i (S2)")
+    ambient = g.scale(g.vmul(env["ambient_light"], Od), g.mul(m["ka"], env["ambient"]), label="I_a k_a O_d (S3)")
+    base = g.vadd(intrinsic, ambient, label="k_i + ambient")
+    if not lights:
+        return base
     Kd = g.scale(Od, m["kd"], label="k_d O_d")
     Ks = g.scale(m["Os"], m["ks"], label="k_s O_s")
     rig = g.group(bpy.data.node_groups[named(LIGHTS, tree_type, shadowed)], "Σ lights (S10)")
@@ -251,9 +258,7 @@ def _intensity(g: Graph, tree_type: str, env: dict, m: dict, P_, N, V, shadowed:
         ("Attenuation", env["attenuation"]),
     ):
         g.feed(rig.inputs[name], value)
-    intrinsic = g.scale(ONE, g.mul(m["ki"], env["intrinsic"]), label="k_i (S2)")
-    ambient = g.scale(g.vmul(env["ambient_light"], Od), g.mul(m["ka"], env["ambient"]), label="I_a k_a O_d (S3)")
-    return g.vadd(g.vadd(intrinsic, ambient, label="k_i + ambient"), rig.outputs["Color"], label="I (S10)")
+    return g.vadd(base, rig.outputs["Color"], label="I (S10)")
 
 
 def _material_inputs(tree) -> None:
@@ -274,7 +279,7 @@ def model_group(scene: bpy.types.Scene, shading: str = "phong", shadowed: bool =
         gin, gout = _io(tree)
         m = {key: gin.outputs[p.label] for key, p in P.MATERIAL.items()}
         env = _scene_values(g, tree, scene)
-        if shading in ("phong", "mesh-phong"):
+        if shading in ("phong", "mesh-phong", "shadow"):
             geometry = g.node("ShaderNodeNewGeometry", "Geometry")
             # Cycles hands over unit N and V (zero only on degenerate geometry, which the model then
             # treats as N.L = 0). Normalising them again would only add float32 rounding: it doubled
@@ -282,7 +287,17 @@ def model_group(scene: bpy.types.Scene, shading: str = "phong", shadowed: bool =
             N = geometry.outputs["Normal"]
             if shading == "mesh-phong":  # S15: the S14 vertex normals, interpolated, renormalised
                 N = g.vec("NORMALIZE", _attribute(g, ATTRIBUTES[shading], "Vector"), label="N (S15)")
-            I = _intensity(g, SHADER, env, m, geometry.outputs["Position"], N, geometry.outputs["Incoming"], shadowed)
+            I = _intensity(
+                g,
+                SHADER,
+                env,
+                m,
+                geometry.outputs["Position"],
+                N,
+                geometry.outputs["Incoming"],
+                shadowed,
+                lights=shading != "shadow",
+            )
         else:  # S13 / S14: what IL Mesh Shading evaluated per face or vertex, interpolated by the renderer
             I = _attribute(g, ATTRIBUTES[shading], "Color")
         depth = g.node("ShaderNodeCameraData", "Camera Data").outputs["View Z Depth"]
@@ -297,6 +312,59 @@ def model_group(scene: bpy.types.Scene, shading: str = "phong", shadowed: bool =
 def _attribute(g: Graph, name: str, output: str):
     node = g.node("ShaderNodeAttribute", name, attribute_type="GEOMETRY", attribute_name=name)
     return node.outputs[output]
+
+
+PLANAR_SHADOWS = "IL Planar Shadows"
+
+
+def planar_shadow_group(casters: list[bpy.types.Object], light: bpy.types.Object, ground: bpy.types.Object,
+                        material: bpy.types.Material):
+    """IL Planar Shadows (S16a): every caster's polygons projected from `light` onto the ground's plane,
+    lifted just above it; it follows the casters, the light and the ground as they move."""
+
+    def build(tree):
+        add_socket(tree, "Geometry", "geometry", description="Ignored: the shadows replace it")
+        add_socket(
+            tree,
+            "Lift",
+            "float",
+            description="Height of the shadow polygons above the ground",
+            default=1e-3,
+            lo=0.0,
+            hi=1.0,
+            subtype="DISTANCE",
+        )
+        add_socket(tree, "Geometry", "geometry", output=True, description="The shadow polygons")
+        g = Graph(tree)
+        gin, gout = _io(tree)
+        join = g.node("GeometryNodeJoinGeometry", "casters")
+        for obj in casters:
+            info = g.node("GeometryNodeObjectInfo", obj.name, transform_space="RELATIVE")
+            g.feed(info.inputs["Object"], obj)
+            tree.links.new(info.outputs["Geometry"], join.inputs[0])
+        ground_info = g.node("GeometryNodeObjectInfo", "ground", transform_space="ORIGINAL")
+        g.feed(ground_info.inputs["Object"], ground)
+        ground_z = g.node("ShaderNodeSeparateXYZ", "ground z")
+        g.feed(ground_z.inputs[0], ground_info.outputs["Location"])
+        height = g.math("ADD", ground_z.outputs["Z"], gin.outputs["Lift"], label="h")
+        lamp = g.node("GeometryNodeObjectInfo", "light", transform_space="ORIGINAL")
+        g.feed(lamp.inputs["Object"], light)
+        kind = BLENDER_LIGHT_KINDS[light.data.type]
+        direction = None
+        if kind == "directional":
+            direction = formulas.light_axis(g, lamp.outputs["Rotation"])
+        projected = formulas.project_onto_plane(
+            g, g.node("GeometryNodeInputPosition", "P").outputs[0], height, lamp.outputs["Location"], direction
+        )
+        move = g.node("GeometryNodeSetPosition", "project (S16a)")
+        g.feed(move.inputs["Geometry"], join.outputs[0])
+        g.feed(move.inputs["Position"], projected)
+        paint = g.node("GeometryNodeSetMaterial", "shadow material")
+        g.feed(paint.inputs["Geometry"], move.outputs["Geometry"])
+        g.feed(paint.inputs["Material"], material)
+        g.feed(gout.inputs["Geometry"], paint.outputs["Geometry"])
+
+    return build_group(PLANAR_SHADOWS, build, GEOMETRY)
 
 
 def mesh_shading_group(scene: bpy.types.Scene) -> bpy.types.NodeTree:

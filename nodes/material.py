@@ -68,6 +68,15 @@ def read_material(mat: bpy.types.Material) -> Material:
     return Material(shading=SHADING_OF[node.node_tree.name], **values)
 
 
+def drive_from(mat: bpy.types.Material, source: bpy.types.Material) -> None:
+    """Make `mat`'s coefficients follow `source`'s group node (a planar shadow takes its ground's)."""
+    for p in P.MATERIAL.values():
+        target = f'nodes["{MODEL_NODE}"].inputs["{p.label}"].default_value'
+        for index in range(p.size) if p.size > 1 else (None,):
+            path = f"node_tree.{target}" if index is None else f"node_tree.{target}[{index}]"
+            drivers.drive(mat.node_tree, target, index, [("MATERIAL", source, path)])
+
+
 def bind_mesh_shading(obj: bpy.types.Object, tree: bpy.types.NodeTree, mat: bpy.types.Material, camera) -> None:
     """Give a polygon mesh the IL Mesh Shading modifier, its coefficients driven by `mat`'s group node."""
     mod = obj.modifiers.new(MESH_SHADING, "NODES")

@@ -121,3 +121,32 @@ def test_osl_shadow_rays_match_the_numpy_blocking_factor(bpy, kind):
     in_shadow = away & (np.abs(shadowed - unshadowed)[..., :3].max(-1) > 0.05)
     assert in_shadow.sum() > 100  # the scene really casts shadows, and they are where the reference says
     assert away.sum() > 0.85 * covered.sum()  # the outline band is all that is left out
+
+
+def test_planar_shadows_cover_the_analytic_projection_of_each_sphere(bpy):
+    """S16a: the shadow polygons on the ground are the spheres projected from the point light; their
+    region equals the analytic one (ground points whose segment to the light meets a sphere) except in a
+    one-pixel band along the outline (tessellation and pixel sampling)."""
+    desc = presets.get("shadows").scene((256, 128))
+    result = RENDERERS["projected-shadow"].run(desc)
+    geo = reference.geometry(desc)
+    k = [ob.shape for ob in desc.objects].index("plane")
+    ground = geo["index"] == k
+    seen = np.ones(ground.shape)
+    seen[ground] = reference.visibility(desc, geo["P"][ground], geo["N"][ground], desc.lights[0], own=k)[:, 0]
+    analytic = ground & (seen == 0)
+    drawn = result.passes["shadow"]
+    assert analytic.sum() > 1500
+    outline = analytic ^ metrics.interior(analytic, 1)  # the analytic region's own outline
+    band = ~metrics.interior(~outline, 1)  # ... widened by one pixel on each side
+    disagree = drawn ^ analytic
+    assert (disagree & ~band).sum() == 0
+    assert disagree.sum() < 0.05 * analytic.sum()
+    # The shadow polygons show the ground without the light: I_a k_a O_d of the checker, as S16 says
+    # (where Blender's point and the exact one fall in the same checker square).
+    shaded = reference.render(desc, shadows=True)
+    size = desc.materials[desc.objects[k].material].checker
+    same_square = np.all(np.floor(result.passes["Position"][..., :2] / size) == np.floor(geo["P"][..., :2] / size), -1)
+    inside = drawn & analytic & ~band & same_square
+    assert inside.sum() > 0.9 * analytic.sum() - band.sum()
+    assert np.abs(result.rgba[..., :3] - shaded[..., :3])[inside].max() < 1e-4
