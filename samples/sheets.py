@@ -1,15 +1,16 @@
 """Comparison sheets: renders side by side, difference maps and error figures, with the PyPI bpy or in Blender.
 
-    python samples/sheets.py slides [--preset NAME ...] [--renderers nodes,reference,cycles]
+    python samples/sheets.py slides [--preset NAME ...] [--renderers nodes,reference,cycles:spp=16]
     python samples/sheets.py terms [--preset fog]
     python samples/sheets.py sweep --sweep n=1,5,20,40,200 [--preset rgb]
     blender -b -P samples/sheets.py -- slides --out out
 
 Common options: --size W H, --out DIR (default out), --jobs N (default: the number of cores), --cache DIR
-(default OUT/cache) or --no-cache, --spp/--depth for the renderers that take them. Writes OUT/NAME.png,
-.exr, .json and .csv, and every render as OUT/renders/<row>-<renderer>.exr with its JSON scene record.
-Bad arguments: one line on stderr, exit code 2, nothing written. A cell that fails is marked on the
-sheet, which is still written, and the exit code is 1.
+(default OUT/cache) or --no-cache. A column is a renderer name with any of its options (spp, depth)
+after colons: cycles:spp=16:depth=2. Writes OUT/NAME.png, .exr, .json and .csv, and every render as
+OUT/renders/<row>-<renderer>.exr with its JSON scene record. Bad arguments: one line on stderr, exit
+code 2, nothing written. A cell that fails is marked on the sheet, which is still written, and the
+exit code is 1.
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ from illumination_lab.core.scene import SceneError  # noqa: E402
 
 SHEETS = ("slides", "terms", "sweep")
 DEFAULT_PRESET = {"terms": "fog", "sweep": "rgb"}
-RENDER_OPTIONS = ("spp", "depth")
+OPTION_RANGE = (1, 4096)
 
 
 class Parser(argparse.ArgumentParser):
@@ -46,7 +47,9 @@ def arguments(argv: list[str]) -> argparse.Namespace:
     parser = Parser(description=__doc__.split("\n\n")[0])
     parser.add_argument("sheet", choices=SHEETS, help="slides: the slide deck; terms: term breakdown; sweep")
     parser.add_argument("--preset", action="append", help="slides: these presets (default all); terms, sweep: one")
-    parser.add_argument("--renderers", help="comma-separated columns, the first compared with each other one")
+    parser.add_argument(
+        "--renderers", help="comma-separated columns, NAME[:OPTION=N...]; the first is compared with each other one"
+    )
     parser.add_argument("--sweep", help="sweep only: KEY=V1,V2,... for a material parameter, e.g. n=1,5,20,40,200")
     parser.add_argument("--size", nargs=2, type=int, default=presets.DEFAULT_RESOLUTION, metavar=("W", "H"))
     parser.add_argument("--out", type=Path, default=Path("out"), help="output folder (default: out)")
@@ -54,8 +57,6 @@ def arguments(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="worker processes (default: cores)")
     parser.add_argument("--cache", type=Path, help="cache folder (default: OUT/cache)")
     parser.add_argument("--no-cache", action="store_true", help="render every cell, read and write no cache")
-    for option in RENDER_OPTIONS:
-        parser.add_argument(f"--{option}", type=int, help=f"{option} for the columns whose renderer takes it")
     args = parser.parse_args(argv)
     if not all(1 <= v <= 8192 for v in args.size):
         parser.error(f"--size {args.size[0]} {args.size[1]}: width and height must be in [1, 8192]")
@@ -73,24 +74,28 @@ def arguments(argv: list[str]) -> argparse.Namespace:
     return args
 
 
-def columns(args) -> list[sheet_plans.Column]:
-    names = args.renderers.split(",") if args.renderers else sheet_plans.default_renderers(args.sheet, RENDERERS)
-    for name in names:
-        if name not in RENDERERS:
-            Parser().error(f"--renderers: unknown renderer {name!r}; known: {', '.join(RENDERERS)}")
-    for option in RENDER_OPTIONS:
-        if getattr(args, option) is not None and not any(option in RENDERERS[n].options for n in names):
-            Parser().error(f"--{option} applies to none of the columns ({', '.join(names)})")
-    out = []
-    for name in names:
-        opts = tuple((o, getattr(args, o)) for o in RENDER_OPTIONS if getattr(args, o) is not None)
-        out.append(sheet_plans.Column(name, tuple(kv for kv in opts if kv[0] in RENDERERS[name].options)))
-    return out
+def column(spec: str) -> sheet_plans.Column:
+    """'cycles:spp=16' -> Column('cycles', (('spp', 16),)), or a one-line error (exit 2)."""
+    name, *options = spec.split(":")
+    if name not in RENDERERS:
+        Parser().error(f"--renderers: unknown renderer {name!r}; known: {', '.join(RENDERERS)}")
+    parsed = []
+    for option in options:
+        key, _, value = option.partition("=")
+        if key not in RENDERERS[name].options:
+            takes = ", ".join(RENDERERS[name].options) or "none"
+            Parser().error(f"--renderers {spec}: {name} takes no option {key!r} (it takes: {takes})")
+        lo, hi = OPTION_RANGE
+        if not value.isdigit() or not lo <= int(value) <= hi:
+            Parser().error(f"--renderers {spec}: {key}={value}: expected an integer in [{lo}, {hi}]")
+        parsed.append((key, int(value)))
+    return sheet_plans.Column(name, tuple(parsed))
 
 
 def plan(args) -> sheet_plans.Plan:
     """The sheet's rows and columns, or a one-line error (exit 2)."""
-    cols, size = columns(args), tuple(args.size)
+    specs = args.renderers.split(",") if args.renderers else sheet_plans.default_renderers(args.sheet, RENDERERS)
+    cols, size = [column(spec) for spec in specs], tuple(args.size)
     if args.sheet == "slides":
         return sheet_plans.slide_deck(args.preset or list(presets.PRESETS), size, cols)
     name = (args.preset or [DEFAULT_PRESET[args.sheet]])[0]
@@ -184,6 +189,7 @@ def build(args, argv: list[str], p: sheet_plans.Plan) -> int:
     store = cells.Cache(None if args.no_cache else (args.cache or args.out / "cache"))
     args.out.mkdir(parents=True, exist_ok=True)
     outcomes = cells.run(tasks, jobs, store, progress_printer(p))
+    rendered = time.perf_counter()
     renders = args.out / "renders"
     renders.mkdir(exist_ok=True)
     n = len(p.columns)
@@ -236,11 +242,14 @@ def build(args, argv: list[str], p: sheet_plans.Plan) -> int:
         "png": sheet.PNG_TRANSFORM,
         "image_size": [composed.display.shape[1], composed.display.shape[0]],
         "notes": p.notes,
-        "seconds": {"wall": time.perf_counter() - start},
+        "seconds": {"cells": rendered - start, "wall": time.perf_counter() - start},
     }
     paths = sheet.save(composed, args.out / (args.name or p.name), record, table)
-    hits, wall = record["cache"]["hits"], record["seconds"]["wall"]
-    print(f"{len(tasks)} cells: {hits} from the cache, {failed} failed; {wall:.1f} s with --jobs {jobs}")
+    hits, t = record["cache"]["hits"], record["seconds"]
+    print(
+        f"{len(tasks)} cells: {hits} from the cache, {failed} failed; cells {t['cells']:.1f} s with --jobs {jobs}, "
+        f"{t['wall']:.1f} s in all"
+    )
     print(f"sheet: {paths['png'].resolve()} (+ .exr .json .csv)")
     return 1 if failed else 0
 

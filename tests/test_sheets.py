@@ -137,6 +137,7 @@ def test_a_failing_renderer_marks_its_cell_and_exits_1(fake_renderers, tmp_path,
     [
         (("slides", "--preset", "glossy"), "unknown preset 'glossy'"),
         (("slides", "--renderers", "nodes,povray"), "unknown renderer 'povray'"),
+        (("slides", "--renderers", "nodes,reference:spp=4"), "reference takes no option 'spp'"),
         (("sweep", "--sweep", "shininess=1,2"), "unknown material parameter 'shininess'"),
         (("sweep", "--sweep", "ks=0.5,2"), "ks = 2.0 is out of range"),
         (("sweep",), "--sweep KEY=V1,V2,... is needed by the sweep sheet"),
