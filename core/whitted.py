@@ -168,12 +168,15 @@ def _local(scene: Scene, k: int, P, N, D, tri, uv, front, offset) -> tuple[np.nd
         return reference._mesh_intensity(scene, ob, P, tri, uv), np.zeros(len(P), int)
     if ob.shape == "mesh":
         N = np.where(front[:, None], 1.0, -1.0) * _smooth_normals(ob, tri, uv)
+    # Every shape is convex: seen from outside it cannot shadow its own lit side, so, as the shadow
+    # reference does, the ray skips it; from inside (glass) it is what stands between point and light.
+    own = np.where(front, k, -1)
     seen, cast = [], np.zeros(len(P), int)
     for light in scene.lights:
         L, _ = model.light_vector(light, P)
         facing = model.dot(N, L)[:, 0] > 0.0  # S18: "if L.N > 0"; only there can the light add anything
         v = np.ones((len(P), 1))
-        v[facing] = reference.visibility(scene, P[facing], N[facing], light, offset)
+        v[facing] = reference.visibility(scene, P[facing], N[facing], light, offset, own[facing])
         seen.append(v)
         cast += facing
     return model.intensity(P, N, -D, m, scene.lights, scene.ambient, scene.options, seen), cast

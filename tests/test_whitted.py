@@ -137,6 +137,24 @@ def test_the_tracer_skips_the_refraction_ray_on_total_internal_reflection(offset
     assert tally.rays()["reflection"] == 1  # the mirror ray is cast either way
 
 
+def test_a_sphere_seen_from_inside_stands_between_its_wall_and_the_light():
+    """A ray inside a sphere meets its far wall facing the light behind it (L.N > 0): the shadow ray is
+    cast and the sphere itself blocks it. From outside, the same point faces away from that light."""
+    desc = Scene(
+        camera=presets.front_camera((4, 4)),
+        objects=[Object(name="G", material="g")],
+        materials={"g": Material(ka=0.0, kd=1.0, ks=0.0)},
+        lights=[Light(name="L", location=(0.0, -10.0, 0.0))],
+        options=Options(specular=False),
+    )
+    tally = whitted.Tally(1, 1)
+    out = whitted.trace(desc, [[0.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]], tally=tally)
+    np.testing.assert_allclose(out["P"][0], [0.0, 1.0, 0.0], atol=1e-15)
+    assert tally.rays()["shadow"] == 1 and np.array_equal(out["colour"][0], np.zeros(3))
+    lit = whitted.trace(desc, [[0.0, -5.0, 0.0]], [[0.0, 1.0, 0.0]])  # the near wall, from outside: lit
+    np.testing.assert_allclose(lit["colour"][0], 1.0, atol=1e-12)
+
+
 @pytest.mark.parametrize("depth", [1, 2, 3, 4, 5])
 def test_ray_counts_obey_the_slides_bounds_per_pixel(depth):
     """S17: a binary tree of depth n has at most 2^(d-1) rays at level d, 2^n - 1 in all; each hit casts at
