@@ -115,6 +115,24 @@ def render_projected(desc: Scene) -> Result:
     return Result(passes.pop("rgba"), describe.describe(scene), {"build": built, "render": seconds}, settings, passes)
 
 
+def render_cycles_whitted(desc: Scene, depth: int = 1, spp: int = 64) -> Result:
+    """S18's counterpart in Cycles: the term-matched lights and BSDFs, shadows, constant ambient, k_r a
+    perfect mirror and k_t a perfect refraction at ior; only mirror and refraction rays bounce, at most
+    depth - 1 times, since Whitted's depth counts the primary level (docs/whitted.md)."""
+    from .cycles import derived_settings
+    from .cycles import render_cycles as run
+
+    settings = {
+        **derived_settings(desc, depth - 1, spp),
+        "diffuse_bounces": 0,  # S18 follows no diffuse inter-reflection
+        "caustics_reflective": False,  # a shadow ray goes straight to the light, never by a mirror or glass
+        "caustics_refractive": False,
+    }
+    result = run(desc, spp=spp, depth=depth - 1, shadows=True, occluded=False, settings=settings)
+    result.settings["whitted_depth"] = depth
+    return result
+
+
 def render_local_shadow(desc: Scene) -> Result:
     """The local model times each light's ray-traced visibility (S16b): Whitted depth 1, via OSL."""
     from .osl_render import render
@@ -150,6 +168,13 @@ RENDERERS: dict[str, Renderer] = {
             "cycles-matched", "Cycles direct light, no shadows: the local terms", render_cycles_matched, True, ("spp",)
         ),
         Renderer("cycles-local-shadow", "the local model with OSL shadow rays (S16b)", render_local_shadow, True),
+        Renderer(
+            "cycles-whitted",
+            "Cycles as S18's counterpart: perfect mirror and glass, depth - 1 bounces",
+            render_cycles_whitted,
+            True,
+            ("depth", "spp"),
+        ),
         Renderer("projected-shadow", "the local model with planar projected shadows (S16a)", render_projected, True),
     )
 }

@@ -304,3 +304,67 @@ def test_polygon_mirrors_and_glass_trace_like_the_exact_spheres():
     assert record["rays"]["reflection"] > 0 and record["rays"]["refraction"] > 0
     d = np.abs(faceted - exact)[..., :3].max(-1)
     assert np.median(d[exact[..., 3] > 0]) < 1e-3 and 0.05 < d.max() < 1.0
+
+
+def test_the_node_path_multisamples_f6_over_the_whole_pixel(bpy, antialias):
+    """nodes --spp N: Cycles averages N samples over each pixel and converges to the tracer's 256-spp image."""
+    from illumination_lab.addon.renderers import render_nodes
+
+    desc, truth, band = antialias
+    np.testing.assert_array_equal(render_nodes(desc, spp=1).rgba, render_nodes(desc).rgba)  # 1 spp: unchanged
+    runs = {spp: render_nodes(desc, spp=spp) for spp in (1, 4, 16, 64)}
+    errors = [rmse(r.rgba, truth, band) for r in runs.values()]
+    assert all(b < 0.75 * a for a, b in itertools.pairwise(errors)), errors
+    assert errors[-1] < 0.004
+    assert runs[64].settings["samples"] == 64 and runs[64].settings["filter_width"] == 1.0
+    # 1 spp is the pixel centre: the same image as the tracer's (to the 256 x 128 sphere tessellation).
+    centre = whitted.render(desc)[0]
+    assert np.mean(np.abs(runs[1].rgba - centre)[..., :3].max(-1) > 1e-3) < 0.01
+
+
+def test_render_cli_writes_the_tracers_exr_with_ray_counts(tmp_path):
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from illumination_lab.core import exr
+
+    script = Path(__file__).resolve().parents[1] / "samples" / "render.py"
+    out = tmp_path / "w.exr"
+    args = ["--preset", "whitted", "--renderer", "whitted", "--depth", "3", "--spp", "4", "--size", "48", "32"]
+    run = subprocess.run([sys.executable, str(script), *args, "--out", str(out)], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    record = json.loads(out.with_suffix(".json").read_text())
+    settings = record["render"]
+    assert settings["depth"] == 3 and settings["spp"] == 4 and settings["sampling"] == "stratified"
+    assert settings["rays"]["primary"] == 4 * 48 * 32 and settings["rays"]["reflection"] > 0
+    assert settings["max_per_sample"]["rays"] <= 7 and record["render_seconds"] > 0
+    again = whitted.render(Scene.from_dict(record), depth=3, spp=4, sampling="stratified")[0]
+    np.testing.assert_array_equal(exr.read(out), again)  # the JSON recomputes the image exactly
+
+
+# The Cycles counterpart (addon.renderers.render_cycles_whitted) on the F5 scene without the two terms
+# Cycles cannot match ray for ray: Phong highlights (a Beckmann lobe there, issue 6) and the ambient
+# emission, which Cycles also collects where the last bounce lands (docs/whitted.md). What is left is the
+# reflected and refracted geometry, lit by the same lights with the same shadows.
+@pytest.mark.parametrize("depth", [1, 2, 3])
+def test_cycles_counterpart_shows_the_same_mirror_and_glass_at_equal_depth(bpy, depth):
+    from illumination_lab.addon.renderers import render_cycles_whitted
+
+    desc = presets.get("whitted").scene((96, 64))
+    desc.ambient = (0.0, 0.0, 0.0)
+    for m in desc.materials.values():
+        m.ks = 0.0
+    cycles = render_cycles_whitted(desc, depth=depth, spp=64)
+    assert cycles.settings["max_bounces"] == depth - 1 and cycles.settings["diffuse_bounces"] == 0
+    ours = whitted.render(desc, depth=depth, spp=64, sampling="stratified")[0]
+    flat = whitted.render(desc, depth=1, spp=64, sampling="stratified")[0]
+    index = reference.geometry(desc)["index"]
+    names = [o.name for o in desc.objects]
+    for name, bound in (("Mirror", 0.005), ("Glass", 0.012)):
+        inside = metrics.interior(index == names.index(name), 2)  # the mirror's and the glass's own pixels
+        diff = np.abs(cycles.rgba - ours)[..., :3][inside].mean()
+        shown = np.abs(ours - flat)[..., :3][inside].mean()  # what the depth adds there
+        assert diff < bound, (name, diff)
+        assert shown == 0.0 if depth == 1 else shown > 5 * diff  # measured 9x to 35x
