@@ -118,17 +118,19 @@ class Tally:
         return {k: sum(level[k] for level in self.levels) for k in KINDS}
 
     def record(self) -> dict:
+        """Counts and bounds for the JSON record; per-level lists stop where the tree died out."""
         n, m = self.depth, self.lights
+        reached = sum(1 for level in self.levels if level["primary"] + level["reflection"] + level["refraction"])
         return {
             "rays": self.rays(),
             "samples": self.samples,
-            "per_level": self.levels,
-            "max_per_sample": {**self.sample_max, "per_level": self.level_max},
+            "per_level": self.levels[:reached],
+            "max_per_sample": {**self.sample_max, "per_level": self.level_max[:reached]},
             "bounds_per_sample": {
                 "rays": 2**n - 1,
                 "shadow": m * (2**n - 1),
                 "shadow_slides": m * 2 ** (n - 1),
-                "per_level": [{"rays": 2 ** (d - 1), "shadow": m * 2 ** (d - 1)} for d in range(1, n + 1)],
+                "per_level": [{"rays": 2 ** (d - 1), "shadow": m * 2 ** (d - 1)} for d in range(1, reached + 1)],
             },
             "skipped": {
                 "total_internal_reflection": self.total_internal_reflection,

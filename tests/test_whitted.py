@@ -189,6 +189,13 @@ def test_the_adaptive_stop_cuts_rays_below_the_weight():
     np.testing.assert_array_equal(whitted.render(desc, depth=4, min_weight=1.0)[0], whitted.render(desc)[0])
 
 
+def test_a_deep_tree_ends_where_its_rays_leave_or_fade():
+    """Depth 64 on F5: every path escapes to the sky or falls below min_weight within a few levels."""
+    record = whitted.render(presets.get("whitted").scene(SMALL), depth=64)[1]
+    assert len(record["per_level"]) == len(record["bounds_per_sample"]["per_level"]) < 10
+    assert record["skipped"]["below_min_weight"] > 0
+
+
 def scaled(desc: Scene, s: float) -> Scene:
     out = copy.deepcopy(desc)
     m = np.array(out.camera.matrix_world)
