@@ -219,7 +219,9 @@ def _draw_text(display: np.ndarray, texts) -> np.ndarray:
     buf = oiio.ImageBuf(oiio.ImageSpec(w, h, 3, oiio.FLOAT))
     buf.set_pixels(oiio.ROI(0, w, 0, h, 0, 1, 0, 3), display.astype(np.float32))
     for x, y, text, colour in texts:
-        oiio.ImageBufAlgo.render_text(buf, int(x), int(y), text, FONT, "", colour)
+        # An OpenImageIO built without FreeType (Blender's bundled one) cannot draw: say so, not a mute sheet.
+        if not oiio.ImageBufAlgo.render_text(buf, int(x), int(y), text, FONT, "", colour):
+            raise OSError(f"cannot draw the sheet's text with this OpenImageIO: {buf.geterror() or oiio.geterror()}")
     return buf.get_pixels(oiio.FLOAT).reshape(h, w, 3)
 
 

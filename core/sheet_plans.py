@@ -32,7 +32,8 @@ class Column:
 class Row:
     id: str  # safe in a file name: renders are saved as <id>-<renderer>.exr
     title: str  # printed left of the row
-    preset: str  # first label line of each cell: which scene
+    preset: str  # the preset the row's scene comes from
+    label: str  # first label line of each cell: which scene, e.g. "T4 phong-n"
     varying: str  # last label line: what this row changes
     scene: Scene
 
@@ -60,7 +61,7 @@ def slide_deck(names: list[str], resolution, columns: list[Column]) -> Plan:
     rows = []
     for name in names:
         p = presets.get(name)
-        rows.append(Row(name, p.slide, f"{p.slide} {name}", p.title, p.scene(resolution)))
+        rows.append(Row(name, p.slide, name, f"{p.slide} {name}", p.title, p.scene(resolution)))
     return Plan("slides", "Illumination Lab: the slides' examples, renderer by renderer", rows, columns)
 
 
@@ -90,7 +91,7 @@ def term_breakdown(name: str, resolution, columns: list[Column]) -> Plan:
                 varying = f"{step} (c = {f1.c1:g}, {f1.c2:g}, {f1.c3:g})"
                 note = f"From '+ attenuation' on, the lights take F1's constants c = {f1.c1:g}, {f1.c2:g}, {f1.c3:g}."
                 notes = [note]
-        rows.append(Row(f"terms-{name}-{k + 1}", step, f"{p.slide} {name}", varying, desc))
+        rows.append(Row(f"terms-{name}-{k + 1}", step, name, f"{p.slide} {name}", varying, desc))
     return Plan(f"terms-{name}", f"Illumination Lab: {p.slide} {name}, term by term", rows, columns, notes)
 
 
@@ -133,7 +134,8 @@ def sweep(name: str, key: str, values: list, resolution, columns: list[Column]) 
         desc = Scene.from_dict(desc.to_dict())  # the validator names the value and the allowed range
         shown = _show(value)
         slug = re.sub(r"[^A-Za-z0-9.]+", "_", shown)
-        rows.append(Row(f"{name}-{key}-{slug}", f"{key} = {shown}", f"{p.slide} {name}", f"{key} = {shown}", desc))
+        label = f"{key} = {shown}"
+        rows.append(Row(f"{name}-{key}-{slug}", label, name, f"{p.slide} {name}", label, desc))
     label = params.MATERIAL[key].label
     notes = [f"Every material of {name} takes {key} ({label}) from its row."]
     return Plan(f"sweep-{name}-{key}", f"Illumination Lab: {p.slide} {name}, {label} swept", rows, columns, notes)

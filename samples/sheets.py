@@ -133,7 +133,7 @@ def export_render(folder: Path, row, column, outcome) -> str:
     exr.write(path, outcome.rgba)
     record = {
         **outcome.scene,
-        "preset": row.preset.split(" ", 1)[1],
+        "preset": row.preset,
         "renderer": column.renderer,
         "render_seconds": outcome.seconds.get("render"),
         "render": {**outcome.settings, **dict(column.options), "build_seconds": outcome.seconds.get("build")},
@@ -152,7 +152,7 @@ def render_cell(r: int, c: int, row, column, task, outcome, renders: Path):
         timing += f"  {seconds:.3f} s" if seconds < 0.1 else f"  {seconds:.2f} s"
         timing += " (cached)" if outcome.cached else ""
     widest = f"{column.label}  000.000 s (cached)"
-    cell = sheet.Cell([row.preset, timing, row.varying], rgba=outcome.rgba, error=outcome.error, widest=widest)
+    cell = sheet.Cell([row.label, timing, row.varying], rgba=outcome.rgba, error=outcome.error, widest=widest)
     record = {"row": r, "column": c, "renderer": column.renderer, "options": dict(column.options), "key": task.key}
     record |= {"cached": outcome.cached, "error": outcome.error, "seconds": outcome.seconds}
     record |= {"settings": outcome.settings, "render": None}
@@ -169,28 +169,18 @@ def difference_cell(r: int, c: int, row, first, column, base, outcome):
     figures = {"row": r, "column": c, "a": first.label, "b": column.label, "error": None}
     if base.rgba is None or outcome.rgba is None:
         figures["error"] = f"no comparison: {first.label if base.rgba is None else column.label} failed"
-        cell = sheet.Cell([row.preset, title, row.varying], error=figures["error"])
+        cell = sheet.Cell([row.label, title, row.varying], error=figures["error"])
     else:
         figures |= metrics.compare(base.rgba, outcome.rgba)
         notes = sheet.figure_lines(figures)
-        cell = sheet.Cell([row.preset, title, row.varying], diff=(base.rgba, outcome.rgba), notes=notes)
+        cell = sheet.Cell([row.label, title, row.varying], diff=(base.rgba, outcome.rgba), notes=notes)
     line = {"kind": "difference", "row": row.id, **{k: v for k, v in figures.items() if k not in ("row", "column")}}
     return cell, figures, line
 
 
-def build(args, argv: list[str], p: sheet_plans.Plan) -> int:
-    """Render every cell (cached, in `--jobs` processes), compose the sheet and write its files."""
-    start = time.perf_counter()
-    jobs, reason = args.jobs, cells.serial_reason()
-    if jobs > 1 and reason:
-        print(f"note: the cells render in this process (--jobs 1): {reason}")
-        jobs = 1
-    tasks = [cells.make_task(row.scene, col.renderer, col.options) for row in p.rows for col in p.columns]
-    store = cells.Cache(None if args.no_cache else (args.cache or args.out / "cache"))
-    args.out.mkdir(parents=True, exist_ok=True)
-    outcomes = cells.run(tasks, jobs, store, progress_printer(p))
-    rendered = time.perf_counter()
-    renders = args.out / "renders"
+def assemble(p: sheet_plans.Plan, tasks, outcomes, renders: Path):
+    """The grid of cells, row by row (renders, then differences from the first column), with the records
+    of the renders and of the comparisons, and the CSV table; each render is exported to `renders`."""
     renders.mkdir(exist_ok=True)
     n = len(p.columns)
     grid, records, comparisons, table = [], [], [], []
@@ -207,6 +197,22 @@ def build(args, argv: list[str], p: sheet_plans.Plan) -> int:
             comparisons.append(figures)
             table.append(csv_line)
         grid.append(line)
+    return grid, records, comparisons, table
+
+
+def build(args, argv: list[str], p: sheet_plans.Plan) -> int:
+    """Render every cell (cached, in `--jobs` processes), compose the sheet and write its files."""
+    start = time.perf_counter()
+    jobs, reason = args.jobs, cells.serial_reason()
+    if jobs > 1 and reason:
+        print(f"note: the cells render in this process (--jobs 1): {reason}")
+        jobs = 1
+    tasks = [cells.make_task(row.scene, col.renderer, col.options) for row in p.rows for col in p.columns]
+    store = cells.Cache(None if args.no_cache else (args.cache or args.out / "cache"))
+    args.out.mkdir(parents=True, exist_ok=True)
+    outcomes = cells.run(tasks, jobs, store, progress_printer(p))
+    rendered = time.perf_counter()
+    grid, records, comparisons, table = assemble(p, tasks, outcomes, args.out / "renders")
     needs_blender = any(RENDERERS[c.renderer].needs_blender for c in p.columns)
     blender = (cells.blender_version() if needs_blender else None) or "not used"
     command = rebuild_command(argv)
@@ -228,7 +234,10 @@ def build(args, argv: list[str], p: sheet_plans.Plan) -> int:
         "code_version": cells.code_version(),
         "resolution": list(args.size),
         "columns": [{"renderer": c.renderer, "options": dict(c.options), "label": c.label} for c in p.columns],
-        "rows": [{"id": row.id, "title": row.title, "preset": row.preset, "varying": row.varying} for row in p.rows],
+        "rows": [
+            {"id": row.id, "title": row.title, "preset": row.preset, "label": row.label, "varying": row.varying}
+            for row in p.rows
+        ],
         "cells": records,
         "comparisons": comparisons,
         "cache": {

@@ -17,6 +17,7 @@ import sheets
 
 from illumination_lab.addon.renderers import RENDERERS, Renderer, Result
 from illumination_lab.core import exr, metrics, presets, reference, sheet, sheet_plans
+from illumination_lab.core.scene import Scene
 
 SCRIPT = Path(__file__).resolve().parents[1] / "samples" / "sheets.py"
 SMALL = ["--size", "64", "32"]
@@ -110,7 +111,9 @@ def test_two_presets_by_three_renderers(bpy, fake_renderers, tmp_path, capsys):
 
     rows = (tmp_path / "slides.csv").read_text().splitlines()
     assert rows[0] == f"# rebuild: {record['command']}" and len(rows) == 2 + 10
-    assert (tmp_path / "renders" / "phong-n-nodes.json").is_file()
+    # Each render's JSON record is a scene description that recomputes the render.
+    scene = Scene.from_dict(json.loads((tmp_path / "renders" / "phong-n-reference.json").read_text()))
+    np.testing.assert_array_equal(reference.render(scene), renders[1, "reference"])
 
 
 def test_a_failing_renderer_marks_its_cell_and_exits_1(fake_renderers, tmp_path, capsys):
