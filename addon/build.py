@@ -12,17 +12,29 @@ from mathutils import Matrix, Vector
 from ..core.scene import Scene
 from ..nodes import cycles, groups
 from ..nodes.material import bind_mesh_shading, drive_from, make_material, model_key, read_material
+from ..nodes.specialised import specialised_material
 from . import mesh
 from .properties import ATTRIBUTE
 
 COLLECTION = "Illumination Lab"
 LAB_SCENE = "Illumination Lab"
+SCRATCH_SCENE = "IL Render"
 BLENDER_LIGHT_TYPES = {"point": "POINT", "spot": "SPOT", "directional": "SUN"}
 
 
 def lab_scene() -> bpy.types.Scene:
     """The scene slide scenes are built in (created on first use), so other scenes are never touched."""
     return bpy.data.scenes.get(LAB_SCENE) or bpy.data.scenes.new(LAB_SCENE)
+
+
+def scratch_scene() -> bpy.types.Scene:
+    """The scene render-only builds go into (Cycles paths, constant graphs), so the lab scene a user
+    edits is never replaced by a render; its node groups carry its name, apart from the lab's."""
+    scene = bpy.data.scenes.get(SCRATCH_SCENE)
+    if scene is None:
+        scene = bpy.data.scenes.new(SCRATCH_SCENE)
+        scene["il_group_suffix"] = f" [{SCRATCH_SCENE}]"
+    return scene
 
 
 def built_collection(scene: bpy.types.Scene) -> bpy.types.Collection | None:
@@ -34,7 +46,8 @@ def build_scene(desc: Scene, scene: bpy.types.Scene, path: str = "local") -> bpy
 
     `path` "local" gives the slide materials (the local model as node groups, live), "local-shadow"
     the same with each light's ray-traced visibility (S16, OSL: see addon/osl_render.py),
-    "local-projected" the same plus planar projected shadow polygons on the ground (S16a); "cycles"
+    "local-projected" the same plus planar projected shadow polygons on the ground (S16a),
+    "local-specialised" the local model as constant graphs for one render (nodes/specialised.py); "cycles"
     and "cycles-occluded" give term-matched BSDFs and light node trees (nodes/cycles.py), the latter
     with occluded ambient, built from the description's values for one render.
     """
@@ -69,7 +82,7 @@ def build_scene(desc: Scene, scene: bpy.types.Scene, path: str = "local") -> bpy
 
 def _rebuild_light_rigs(scene) -> None:
     for tree_type, shadowed in ((groups.SHADER, False), (groups.GEOMETRY, False), (groups.SHADER, True)):
-        if groups.named(groups.LIGHTS, tree_type, shadowed) in bpy.data.node_groups:
+        if groups.named(groups.LIGHTS, tree_type, shadowed, scene) in bpy.data.node_groups:
             groups.lights_group(scene, tree_type, shadowed)
     groups.purge_unused()
 
@@ -155,7 +168,10 @@ def _build_into(desc: Scene, scene, coll, created, path: str) -> None:
             k: groups.model_group(scene, k, shadowed and k in ("phong", "mesh-phong")) for k in set(keys.values())
         }
         for key, m in desc.materials.items():
-            materials[key] = make_material(key, m, models[keys[key]])
+            if path == "local-specialised" and shapes.get(key) != "mesh":
+                materials[key] = specialised_material(key, desc, key)
+            else:
+                materials[key] = make_material(key, m, models[keys[key]])
             created.append((materials[key], key))
     else:
         for key, m in desc.materials.items():

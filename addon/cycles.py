@@ -27,8 +27,6 @@ from ..core import model
 from ..core.scene import Scene
 from . import build, render
 
-SCRATCH = "IL Render"  # the scene Cycles paths build into, so the user's lab scene is never touched
-
 
 def derived_settings(desc: Scene, depth: int, spp: int) -> dict:
     """Cycles settings that render `desc` with nothing it cannot use (see the module docstring)."""
@@ -85,13 +83,6 @@ def configure(scene: bpy.types.Scene, settings: dict, filter_width: float) -> No
     scene.render.use_persistent_data = True
 
 
-def scratch_scene() -> bpy.types.Scene:
-    scene = bpy.data.scenes.get(SCRATCH) or bpy.data.scenes.new(SCRATCH)
-    if getattr(scene, "illumination_lab", None) is None:
-        raise RuntimeError("the add-on is not registered")
-    return scene
-
-
 def render_cycles(
     desc: Scene,
     spp: int = 64,
@@ -104,7 +95,7 @@ def render_cycles(
     from .renderers import Result
 
     start = time.perf_counter()
-    scene = scratch_scene()
+    scene = build.scratch_scene()
     coll = build.build_scene(desc, scene, "cycles-occluded" if occluded else "cycles")
     objects = [o for o in coll.objects if o.type == "MESH"]
     objects.sort(key=lambda o: o.pass_index)  # the builder numbered them in description order

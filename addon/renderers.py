@@ -51,18 +51,29 @@ def render_whitted(desc: Scene, depth: int = 1, spp: int = 1) -> Result:
     return Result(rgba, desc, {"build": 0.0, "render": seconds}, settings)
 
 
-def render_nodes(desc: Scene, spp: int = 1) -> Result:
+def render_nodes(desc: Scene, spp: int = 1, specialise: bool = False) -> Result:
     """The slide node groups rendered by Cycles on the emission path (addon.render); spp > 1 averages
-    that many samples over each pixel."""
+    that many samples over each pixel. `specialise` renders constant graphs (nodes/specialised.py)
+    instead of the live groups: the same image, without the nodes the scene does not need."""
     import bpy
 
     from . import build, describe, render
 
     start = time.perf_counter()
-    scene = build.lab_scene()
-    build.build_scene(desc, scene)
+    scene = build.scratch_scene() if specialise else build.lab_scene()
+    coll = build.build_scene(desc, scene, "local-specialised" if specialise else "local")
     render.configure_emission_path(scene, spp)
     built = time.perf_counter() - start
+    if specialise:  # constant graphs have no group node to describe: number the objects as built
+        objects = sorted((o for o in coll.objects if o.type == "MESH"), key=lambda o: o.pass_index)
+        passes, seconds = render.render_passes(scene, objects)
+        return Result(
+            passes.pop("rgba"),
+            desc,
+            {"build": built, "render": seconds},
+            {"engine": "CYCLES", "samples": spp, "specialised": True},
+            passes,
+        )
     passes, seconds = render.render_passes(scene)
     c = scene.cycles
     settings = {
@@ -76,6 +87,11 @@ def render_nodes(desc: Scene, spp: int = 1) -> Result:
         "blender": bpy.app.version_string,
     }
     return Result(passes.pop("rgba"), describe.describe(scene), {"build": built, "render": seconds}, settings, passes)
+
+
+def render_specialised(desc: Scene, spp: int = 1) -> Result:
+    """What the "nodes" renderer runs: constant graphs, identical to the live groups to 1e-6 (tested)."""
+    return render_nodes(desc, spp, specialise=True)
 
 
 def render_cycles(desc: Scene, spp: int = 64, depth: int = 4) -> Result:
@@ -152,7 +168,9 @@ class Renderer:
 RENDERERS: dict[str, Renderer] = {
     r.name: r
     for r in (
-        Renderer("nodes", "the slide node groups on Cycles' exact emission path", render_nodes, True, ("spp",)),
+        Renderer(
+            "nodes", "the local model as node graphs on Cycles' exact emission path", render_specialised, True, ("spp",)
+        ),
         Renderer("reference", "the numpy reference: exact spheres, planes and polygons", render_reference, False),
         Renderer(
             "whitted",

@@ -29,7 +29,7 @@ import bpy
 
 from ..core.scene import Light, Material, Options
 from .formulas import checker
-from .graph import ONE, ZERO, Graph, arrange, is_constant
+from .graph import ONE, ZERO, Graph, arrange, is_constant, unit
 
 POINT_FACTOR = 4.0 * math.pi**2  # undoes Cycles' 1/(4 pi) radiant intensity and the BSDF's 1/pi
 SUN_FACTOR = math.pi  # undoes the BSDF's 1/pi
@@ -134,7 +134,7 @@ def light_tree(data: bpy.types.Light, light: Light, options: Options) -> None:
             strength = g.mul(strength, f_at)
         if light.type == "spot" and light.spot_exponent != 0.0:
             incoming = g.node("ShaderNodeNewGeometry", "Geometry").outputs["Incoming"]
-            axis = _unit(light.direction)  # in a light's shader, Incoming points from the light to the point
+            axis = unit(light.direction)  # in a light's shader, Incoming points from the light to the point
             cos_angle = g.vec("DOT_PRODUCT", incoming, axis, label="-L·D")
             warn = g.math("POWER", g.math("MAXIMUM", cos_angle, 0.0), light.spot_exponent, label="(-L·D)^p")
             strength = g.mul(strength, warn)
@@ -148,8 +148,3 @@ def light_tree(data: bpy.types.Light, light: Light, options: Options) -> None:
 
 def _enum(node, prop: str) -> set[str]:
     return {item.identifier for item in node.bl_rna.properties[prop].enum_items}
-
-
-def _unit(v) -> tuple[float, float, float]:
-    length = math.sqrt(sum(x * x for x in v))
-    return tuple(x / length for x in v)

@@ -9,7 +9,7 @@ power, no highlight where N.L <= 0, f_at = 1 / max(q, 1), fog ramps over max(Z_B
 from __future__ import annotations
 
 from ..core.model import FOG_EPS
-from .graph import ZERO, Graph, Value, is_constant
+from .graph import ONE, ZERO, Graph, Value, is_constant
 
 
 def phong_terms(g: Graph, N, L, V, Kd, Ks, n, diffuse: Value = 1.0, specular: Value = 1.0):
@@ -32,11 +32,28 @@ def phong_terms(g: Graph, N, L, V, Kd, Ks, n, diffuse: Value = 1.0, specular: Va
 
 def checker(g: Graph, P, Od, Od2, size):
     """O_d, or O_d2 on the odd squares of side `size` in world X, Y; size 0 divides to 0: no checker."""
+    if is_constant(size, 0.0):
+        return Od
     xyz = g.node("ShaderNodeSeparateXYZ", "P x, y")
     g.feed(xyz.inputs[0], P)
     cells = [g.math("FLOOR", g.math("DIVIDE", xyz.outputs[axis], size)) for axis in ("X", "Y")]
     odd = g.math("FLOORED_MODULO", g.math("ADD", *cells), 2.0, label="odd square")
     return g.mix(odd, Od, Od2, label="O_d (checker)")
+
+
+def local_intensity(g: Graph, env: dict, m: dict, P, lights=None):
+    """I of S2-S10: k_i + I_a k_a O_d + the lights, where lights(Kd, Ks) sums f_at I_L (k_d O_d (N.L) +
+    k_s O_s (R.V)^n) over them (a rig group node, or inline lights in a specialised graph). `env` holds
+    the scene's switches and ambient light, `m` the material's coefficients: sockets or constants."""
+    Od = checker(g, P, m["Od"], m["Od2"], m["checker"])
+    intrinsic = g.scale(ONE, g.mul(m["ki"], env["intrinsic"]), label="k_i (S2)")
+    ambient = g.scale(g.vmul(env["ambient_light"], Od), g.mul(m["ka"], env["ambient"]), label="I_a k_a O_d (S3)")
+    total = g.vadd(intrinsic, ambient, label="k_i + ambient")
+    if lights is None:
+        return total
+    Kd = g.scale(Od, m["kd"], label="k_d O_d")
+    Ks = g.scale(m["Os"], m["ks"], label="k_s O_s")
+    return g.vadd(total, lights(Kd, Ks), label="I (S10)")
 
 
 def attenuation(g: Graph, d, c1, c2, c3, enabled: Value = 1.0):
@@ -64,8 +81,11 @@ def spot_factor(g: Graph, L, D, spot_size, exponent):
 def light(g: Graph, kind: str, P, N, V, Kd, Ks, n, terms: dict[str, Value], src: dict[str, Value], visible=1.0):
     """One light's f_at I_L (k_d O_d (N.L) + k_s O_s (R.V)^n) (S7, S10, S12). `src` holds its sockets;
     `visible` is S16's blocking factor (1: no shadows)."""
+    axis = src.get("direction")  # given outright by a specialised graph, else from the driven rotation
+    if axis is None and kind != "point":
+        axis = light_axis(g, src["rotation"])
     if kind == "directional":
-        L = g.vec("NORMALIZE", g.scale(light_axis(g, src["rotation"]), -1.0), label="L = −D")
+        L = g.vec("NORMALIZE", g.scale(axis, -1.0), label="L = −D")
         factor = 1.0
     else:
         to_light = g.vec("SUBTRACT", src["position"], P, label="light − P")
@@ -74,8 +94,7 @@ def light(g: Graph, kind: str, P, N, V, Kd, Ks, n, terms: dict[str, Value], src:
             g, g.vec("LENGTH", to_light, label="d"), src["c1"], src["c2"], src["c3"], terms["attenuation"]
         )
         if kind == "spot":
-            D = light_axis(g, src["rotation"])
-            factor = g.mul(factor, spot_factor(g, L, D, src["spot_size"], src["spot_exponent"]))
+            factor = g.mul(factor, spot_factor(g, L, axis, src["spot_size"], src["spot_exponent"]))
     shade = phong_terms(g, N, L, V, Kd, Ks, n, terms["diffuse"], terms["specular"])
     strength = g.mul(g.mul(src["power"], factor, label="power × f_at"), visible, label="× visible (S16)")
     return g.vmul(shade, g.scale(src["color"], strength, label="I_L f_at"), label="light")
@@ -106,6 +125,8 @@ def project_onto_plane(g: Graph, v, height, light_position, direction=None):
 
 def fog(g: Graph, intensity, Z, z_a, z_b, s_a, s_b, color, enabled: Value = 1.0):
     """S8: I' = (1 - S) I + S I_B, S ramping from S_A at Z_A to S_B at Z_B, clamped to [0, 1]."""
+    if is_constant(enabled, 0.0):
+        return intensity
     ramp = g.math("MAXIMUM", g.math("SUBTRACT", z_b, z_a), FOG_EPS, label="max(Z_B − Z_A, ε)")
     t = g.math("DIVIDE", g.math("SUBTRACT", Z, z_a, label="Z − Z_A"), ramp, clamp=True, label="t")
     S = g.math("MULTIPLY_ADD", t, g.math("SUBTRACT", s_b, s_a), s_a, clamp=True, label="S")
@@ -114,5 +135,7 @@ def fog(g: Graph, intensity, Z, z_a, z_b, s_a, s_b, color, enabled: Value = 1.0)
 
 def clamp01(g: Graph, color, enabled: Value = 1.0):
     """S11, the first remedy: truncate each channel to [0, 1]; enabled = 0 passes the colour through."""
+    if is_constant(enabled, 0.0):
+        return color
     clamped = g.vec("MINIMUM", g.vec("MAXIMUM", color, ZERO), (1.0, 1.0, 1.0), label="clamp [0, 1]")
     return g.mix(enabled, color, clamped, label="saturation")

@@ -6,6 +6,8 @@ builder serves both the per-pixel shader and the per-vertex (Gouraud) evaluation
 
 from __future__ import annotations
 
+import math
+
 import bpy
 
 from ..core.params import Param
@@ -22,6 +24,64 @@ def is_constant(value: Value, constant) -> bool:
     if isinstance(constant, tuple):
         return isinstance(value, tuple) and tuple(value[:3]) == constant
     return not isinstance(value, tuple) and value == constant
+
+
+def _number(x) -> bool:
+    return isinstance(x, int | float) and not isinstance(x, bool)
+
+
+def _vector(x) -> bool:
+    return isinstance(x, tuple) and all(_number(c) for c in x)
+
+
+def _pow(a: float, b: float) -> float:
+    """Cycles' POWER: a negative base needs an integer exponent (else 0); 0 to a negative power is inf."""
+    if a < 0.0 and b != int(b):
+        return 0.0
+    if a == 0.0 and b < 0.0:
+        return math.inf
+    return a**b
+
+
+# Constant folding follows the nodes' conventions: division by zero is 0, as in Cycles and EEVEE.
+MATH = {
+    "ADD": lambda a, b, c: a + b,
+    "SUBTRACT": lambda a, b, c: a - b,
+    "MULTIPLY": lambda a, b, c: a * b,
+    "DIVIDE": lambda a, b, c: a / b if b != 0.0 else 0.0,
+    "MULTIPLY_ADD": lambda a, b, c: a * b + c,
+    "POWER": lambda a, b, c: _pow(a, b),
+    "MAXIMUM": lambda a, b, c: max(a, b),
+    "MINIMUM": lambda a, b, c: min(a, b),
+    "GREATER_THAN": lambda a, b, c: 1.0 if a > b else 0.0,
+    "LESS_THAN": lambda a, b, c: 1.0 if a < b else 0.0,
+    "COSINE": lambda a, b, c: math.cos(a),
+    "FLOOR": lambda a, b, c: float(math.floor(a)),
+    "FLOORED_MODULO": lambda a, b, c: a - math.floor(a / b) * b if b != 0.0 else 0.0,
+}
+
+
+def _length(v) -> float:
+    return math.sqrt(sum(x * x for x in v))
+
+
+def unit(v) -> tuple[float, float, float]:
+    """A constant vector normalised (zero stays zero, as the Normalize node does)."""
+    length = _length(v)
+    return tuple(x / length for x in v) if length > 0 else ZERO
+
+
+VECTOR = {
+    "ADD": lambda a, b, s: tuple(x + y for x, y in zip(a, b, strict=True)),
+    "SUBTRACT": lambda a, b, s: tuple(x - y for x, y in zip(a, b, strict=True)),
+    "MULTIPLY": lambda a, b, s: tuple(x * y for x, y in zip(a, b, strict=True)),
+    "MINIMUM": lambda a, b, s: tuple(min(x, y) for x, y in zip(a, b, strict=True)),
+    "MAXIMUM": lambda a, b, s: tuple(max(x, y) for x, y in zip(a, b, strict=True)),
+    "SCALE": lambda a, b, s: tuple(x * s for x in a),
+    "DOT_PRODUCT": lambda a, b, s: sum(x * y for x, y in zip(a, b, strict=True)),
+    "LENGTH": lambda a, b, s: _length(a),
+    "NORMALIZE": lambda a, b, s: tuple(x / _length(a) for x in a) if _length(a) > 0 else ZERO,
+}
 
 
 class Graph:
@@ -46,6 +106,9 @@ class Graph:
             socket.default_value = value
 
     def math(self, op: str, a: Value, b: Value = 0.0, c: Value = 0.0, *, clamp: bool = False, label: str = ""):
+        if op in MATH and all(_number(x) for x in (a, b, c)):  # fold, with the node's own rules
+            value = MATH[op](float(a), float(b), float(c))
+            return min(max(value, 0.0), 1.0) if clamp else value
         node = self.node("ShaderNodeMath", label, operation=op, use_clamp=clamp)
         for socket, value in zip(node.inputs, (a, b, c), strict=True):
             self.feed(socket, value)
@@ -53,6 +116,8 @@ class Graph:
 
     def vec(self, op: str, a: Value, b: Value = None, *, scale: Value = None, label: str = ""):
         """Vector Math; DOT_PRODUCT and LENGTH give the float output, the rest the vector."""
+        if op in VECTOR and _vector(a) and (b is None or _vector(b)) and (scale is None or _number(scale)):
+            return VECTOR[op](tuple(a[:3]), tuple(b[:3]) if b is not None else ZERO, 1.0 if scale is None else scale)
         node = self.node("ShaderNodeVectorMath", label, operation=op)
         self.feed(node.inputs[0], a)
         if b is not None:
@@ -63,6 +128,10 @@ class Graph:
 
     def mix(self, factor: Value, a: Value, b: Value, *, label: str = ""):
         """(1 - factor) a + factor b on colours, factor clamped to [0, 1]."""
+        if is_constant(factor, 0.0):
+            return a
+        if is_constant(factor, 1.0):
+            return b
         node = self.node("ShaderNodeMix", label, data_type="RGBA", blend_type="MIX", clamp_factor=True)
         sockets = {s.identifier: s for s in node.inputs}
         self.feed(sockets["Factor_Float"], factor)

@@ -20,9 +20,9 @@ import bpy
 
 from ..core import params as P
 from . import drivers, formulas
-from .graph import ONE, ZERO, Graph, add_param_socket, add_socket, arrange
+from .graph import ZERO, Graph, add_param_socket, add_socket, arrange
 
-FORMAT = 2  # stored on every group; a file whose groups have another format gets them rebuilt
+FORMAT = 3  # stored on every group; a file whose groups have another format gets them rebuilt
 SHADER, GEOMETRY = "ShaderNodeTree", "GeometryNodeTree"
 LIGHTS = "IL Lights"
 LIGHT_GROUPS = {"point": "IL Point Light", "spot": "IL Spot Light", "directional": "IL Directional Light"}
@@ -67,10 +67,12 @@ SOURCES = {
 }
 
 
-def named(name: str, tree_type: str, shadowed: bool = False) -> str:
+def named(name: str, tree_type: str, shadowed: bool = False, scene: bpy.types.Scene | None = None) -> str:
     """Shader and geometry node versions of a group share its name, the latter marked "(GN)"; the
-    versions with shadow rays (S16, OSL) are marked "(S16)"."""
-    return name + ("" if tree_type == SHADER else " (GN)") + (" (S16)" if shadowed else "")
+    versions with shadow rays (S16, OSL) are marked "(S16)". Groups driven by a scene's settings are
+    per scene: a scene other than the lab's marks its own (its "il_group_suffix")."""
+    suffix = scene.get("il_group_suffix", "") if scene is not None else ""
+    return name + ("" if tree_type == SHADER else " (GN)") + (" (S16)" if shadowed else "") + suffix
 
 
 def build_group(name: str, build: Callable[[bpy.types.NodeTree], None], tree_type: str = SHADER):
@@ -164,7 +166,7 @@ def lights_group(scene: bpy.types.Scene, tree_type: str = SHADER, shadowed: bool
             total = g.vadd(total, node.outputs["Color"], label="Σ lights")
         g.feed(gout.inputs["Color"], total)
 
-    tree = build_group(named(LIGHTS, tree_type, shadowed), build, tree_type)
+    tree = build_group(named(LIGHTS, tree_type, shadowed, scene), build, tree_type)
     tree["il_signature"] = lights_signature(scene)
     for name in LIGHT_GROUPS.values():  # light types the scene no longer has
         unused = bpy.data.node_groups.get(named(name, tree_type, shadowed))
@@ -183,7 +185,7 @@ def sync_lights(scene: bpy.types.Scene) -> None:
     """Rebuild every light rig whose lights no longer match the scene's (both tree types)."""
     signature = lights_signature(scene)
     for tree_type, shadowed in ((SHADER, False), (GEOMETRY, False), (SHADER, True)):
-        rig = bpy.data.node_groups.get(named(LIGHTS, tree_type, shadowed))
+        rig = bpy.data.node_groups.get(named(LIGHTS, tree_type, shadowed, scene))
         if rig is not None and rig.get("il_signature") != signature:
             lights_group(scene, tree_type, shadowed)
 
@@ -234,31 +236,29 @@ def _scene_values(g: Graph, tree, scene) -> dict:
     return out
 
 
-def _intensity(g: Graph, tree_type: str, env: dict, m: dict, P_, N, V, shadowed: bool = False, lights: bool = True):
-    """I of S2-S10 at the points P_ with normals N and view vectors V, for material sockets m;
-    without `lights`, k_i + ambient only (what a planar shadow polygon shows, S16a)."""
-    Od = formulas.checker(g, P_, m["Od"], m["Od2"], m["checker"])
-    intrinsic = g.scale(ONE, g.mul(m["ki"], env["intrinsic"]), label="k_i (S2)")
-    ambient = g.scale(g.vmul(env["ambient_light"], Od), g.mul(m["ka"], env["ambient"]), label="I_a k_a O_d (S3)")
-    base = g.vadd(intrinsic, ambient, label="k_i + ambient")
-    if not lights:
-        return base
-    Kd = g.scale(Od, m["kd"], label="k_d O_d")
-    Ks = g.scale(m["Os"], m["ks"], label="k_s O_s")
-    rig = g.group(bpy.data.node_groups[named(LIGHTS, tree_type, shadowed)], "Σ lights (S10)")
-    for name, value in (
-        ("P", P_),
-        ("N", N),
-        ("V", V),
-        ("Kd", Kd),
-        ("Ks", Ks),
-        ("n", m["n"]),
-        ("Diffuse", env["diffuse"]),
-        ("Specular", env["specular"]),
-        ("Attenuation", env["attenuation"]),
-    ):
-        g.feed(rig.inputs[name], value)
-    return g.vadd(base, rig.outputs["Color"], label="I (S10)")
+def _intensity(
+    g: Graph, tree_type: str, env: dict, m: dict, P_, N, V, shadowed: bool = False, lights: bool = True, scene=None
+):
+    """I of S2-S10 at the points P_ with normals N and view vectors V, for material sockets m, the lights
+    summed by the scene's light rig; without `lights`, k_i + ambient only (a planar shadow, S16a)."""
+
+    def rig(Kd, Ks):
+        node = g.group(bpy.data.node_groups[named(LIGHTS, tree_type, shadowed, scene)], "Σ lights (S10)")
+        for name, value in (
+            ("P", P_),
+            ("N", N),
+            ("V", V),
+            ("Kd", Kd),
+            ("Ks", Ks),
+            ("n", m["n"]),
+            ("Diffuse", env["diffuse"]),
+            ("Specular", env["specular"]),
+            ("Attenuation", env["attenuation"]),
+        ):
+            g.feed(node.inputs[name], value)
+        return node.outputs["Color"]
+
+    return formulas.local_intensity(g, env, m, P_, rig if lights else None)
 
 
 def _material_inputs(tree) -> None:
@@ -269,7 +269,7 @@ def _material_inputs(tree) -> None:
 def model_group(scene: bpy.types.Scene, shading: str = "phong", shadowed: bool = False) -> bpy.types.NodeTree:
     """The material's group for one shading model: I' of S2-S11 at the shading point, to an Emission.
     `shadowed` multiplies each light by its ray-traced visibility (S16; Phong shading only)."""
-    if current(named(LIGHTS, SHADER, shadowed)) is None:
+    if current(named(LIGHTS, SHADER, shadowed, scene)) is None:
         lights_group(scene, SHADER, shadowed)
 
     def build(tree):
@@ -297,6 +297,7 @@ def model_group(scene: bpy.types.Scene, shading: str = "phong", shadowed: bool =
                 geometry.outputs["Incoming"],
                 shadowed,
                 lights=shading != "shadow",
+                scene=scene,
             )
         else:  # S13 / S14: what IL Mesh Shading evaluated per face or vertex, interpolated by the renderer
             I = _attribute(g, ATTRIBUTES[shading], "Color")
@@ -304,7 +305,7 @@ def model_group(scene: bpy.types.Scene, shading: str = "phong", shadowed: bool =
         fogged = formulas.fog(g, I, depth, env["z_a"], env["z_b"], env["s_a"], env["s_b"], env["fog_color"], env["fog"])
         g.feed(gout.inputs["Color"], formulas.clamp01(g, fogged, env["clamp"]))
 
-    tree = build_group(named(MODELS[shading], SHADER, shadowed), build)
+    tree = build_group(named(MODELS[shading], SHADER, shadowed, scene), build)
     tree["il_scene"] = scene.name
     return tree
 
@@ -317,8 +318,9 @@ def _attribute(g: Graph, name: str, output: str):
 PLANAR_SHADOWS = "IL Planar Shadows"
 
 
-def planar_shadow_group(casters: list[bpy.types.Object], light: bpy.types.Object, ground: bpy.types.Object,
-                        material: bpy.types.Material):
+def planar_shadow_group(
+    casters: list[bpy.types.Object], light: bpy.types.Object, ground: bpy.types.Object, material: bpy.types.Material
+):
     """IL Planar Shadows (S16a): every caster's polygons projected from `light` onto the ground's plane,
     lifted just above it; it follows the casters, the light and the ground as they move."""
 
@@ -405,8 +407,8 @@ def mesh_shading_group(scene: bpy.types.Scene) -> bpy.types.NodeTree:
         geometry = gin.outputs["Geometry"]
         for name, domain, data_type, value in (
             ("il_normal", "POINT", "FLOAT_VECTOR", vertex_normal),
-            ("il_gouraud", "POINT", "FLOAT_COLOR", _intensity(g, GEOMETRY, env, m, P_, vertex_normal, V)),
-            ("il_flat", "FACE", "FLOAT_COLOR", _intensity(g, GEOMETRY, env, m, P_, face_normal, V)),
+            ("il_gouraud", "POINT", "FLOAT_COLOR", _intensity(g, GEOMETRY, env, m, P_, vertex_normal, V, scene=scene)),
+            ("il_flat", "FACE", "FLOAT_COLOR", _intensity(g, GEOMETRY, env, m, P_, face_normal, V, scene=scene)),
         ):
             store = g.node("GeometryNodeStoreNamedAttribute", name, domain=domain, data_type=data_type)
             g.feed(store.inputs["Geometry"], geometry)
@@ -415,6 +417,6 @@ def mesh_shading_group(scene: bpy.types.Scene) -> bpy.types.NodeTree:
             geometry = store.outputs["Geometry"]
         g.feed(gout.inputs["Geometry"], geometry)
 
-    tree = build_group(MESH_SHADING, build, GEOMETRY)
+    tree = build_group(named(MESH_SHADING, SHADER, scene=scene), build, GEOMETRY)
     tree["il_scene"] = scene.name
     return tree

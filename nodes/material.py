@@ -65,7 +65,7 @@ def read_material(mat: bpy.types.Material) -> Material:
     for key, p in P.MATERIAL.items():
         v = node.inputs[p.label].default_value
         values[key] = tuple(float(x) for x in v[:3]) if p.size > 1 else float(v)
-    return Material(shading=SHADING_OF[node.node_tree.name], **values)
+    return Material(shading=SHADING_OF[node.node_tree.name.split(" [")[0]], **values)  # drop a scene's mark
 
 
 def drive_from(mat: bpy.types.Material, source: bpy.types.Material) -> None:

@@ -150,3 +150,50 @@ def test_planar_shadows_cover_the_analytic_projection_of_each_sphere(bpy):
     inside = drawn & analytic & ~band & same_square
     assert inside.sum() > 0.9 * analytic.sum() - band.sum()
     assert np.abs(result.rgba[..., :3] - shaded[..., :3])[inside].max() < 1e-4
+
+
+def node_types(block) -> list[tuple[str, str]]:
+    """(idname, operation) of every node of a material or node group."""
+    tree = getattr(block, "node_tree", block)
+    return [(n.bl_idname, getattr(n, "operation", "")) for n in tree.nodes]
+
+
+def test_specialised_graph_drops_what_the_material_does_not_use(bpy):
+    """k_s = 0 and no fog: the constant graph has no highlight (POWER) and no fog (Camera Data, Mix)
+    nodes, while the live group keeps them all, and both render the same image to 1e-6."""
+    from illumination_lab.addon.renderers import render_nodes
+
+    desc = presets.get("diffuse-kd").scene(SIZE)
+    live = render_nodes(desc)
+    live_nodes = [t for g in bpy.data.node_groups for t in node_types(g) if "IL" in g.name]
+    special = render_nodes(desc, specialise=True)
+    for mat in (o.active_material for o in bpy.data.scenes["IL Render"].objects if o.type == "MESH"):
+        kinds = node_types(mat)
+        assert ("ShaderNodeMath", "POWER") not in kinds
+        assert not any(t in ("ShaderNodeCameraData", "ShaderNodeMix", "NodeGroupInput") for t, _ in kinds)
+        assert len(kinds) < 40
+    assert ("ShaderNodeMath", "POWER") in live_nodes and ("ShaderNodeCameraData", "") in live_nodes
+    assert np.abs(live.rgba - special.rgba).max() <= 1e-6
+
+
+def test_a_spot_that_cannot_reach_an_object_adds_no_nodes_to_its_material(bpy):
+    from illumination_lab.addon.renderers import render_nodes
+
+    desc = presets.get("spot-only").scene(SIZE)
+    spot = desc.lights[0]
+    spot.direction = tuple(np.subtract(desc.objects[0].center, spot.location))  # at the left sphere
+    spot.spot_angle = 0.12
+    render_nodes(desc, specialise=True)
+    scene = bpy.data.scenes["IL Render"]
+    sizes = {o.name: len(o.active_material.node_tree.nodes) for o in scene.objects if o.type == "MESH"}
+    assert sizes["Left"] > sizes["Right"] + 10  # the right sphere's material has no light at all
+    right = scene.objects["Right"].active_material
+    assert ("ShaderNodeVectorMath", "DOT_PRODUCT") not in node_types(right)
+
+
+@pytest.mark.parametrize("name", ["rgb", "fog", "multi-light", "shadows", "saturation-normalize"])
+def test_the_nodes_renderer_equals_the_live_groups(bpy, name):
+    from illumination_lab.addon.renderers import render_nodes
+
+    desc = presets.get(name).scene(SIZE)
+    assert np.abs(RENDERERS["nodes"].run(desc).rgba - render_nodes(desc).rgba).max() <= 1e-6

@@ -1,0 +1,92 @@
+"""Materials specialised to one render: the local model with every value a constant.
+
+The live groups (nodes/groups.py) keep every term, switch and light as sockets so a student can edit
+them; a render of a fixed scene does not need that. Here the same formulas (nodes/formulas.py) get
+constants, which fold: a term switched off or with a zero coefficient, fog or attenuation disabled,
+saturation off, and a light that cannot reach the material's objects produce no nodes at all.
+"""
+
+from __future__ import annotations
+
+import math
+
+import bpy
+
+from ..core import params
+from ..core.scene import Light, Object, Scene
+from . import formulas
+from .graph import ZERO, Graph, arrange, unit
+
+
+def reaches(light: Light, objects: list[Object]) -> bool:
+    """Whether `light` can add anything to these objects: it has intensity, and for a spot, some object's
+    bounding sphere reaches into its cone."""
+    if max(light.color) <= 0.0:
+        return False
+    if light.type != "spot":
+        return True
+    axis = unit(light.direction)
+    for ob in objects:
+        radius = ob.radius if ob.shape != "plane" else ob.size / math.sqrt(2.0)
+        to = [c - p for c, p in zip(ob.center, light.location, strict=True)]
+        dist = math.sqrt(sum(x * x for x in to))
+        if dist <= radius:
+            return True
+        angle = math.acos(max(-1.0, min(1.0, sum(a * b for a, b in zip(axis, to, strict=True)) / dist)))
+        if angle - math.asin(radius / dist) < light.spot_angle:
+            return True
+    return False
+
+
+def specialised_material(name: str, desc: Scene, key: str) -> bpy.types.Material:
+    """The material `key` of `desc` as one constant graph: Geometry -> local model -> Emission."""
+    m = desc.materials[key]
+    users = [ob for ob in desc.objects if ob.material == key]
+    o = desc.options
+    mat = bpy.data.materials.new(name)
+    if mat.node_tree is None:  # Blender < 5.0 creates the tree only on request
+        mat.use_nodes = True
+    mat.cycles.emission_sampling = "NONE"
+    tree = mat.node_tree
+    tree.nodes.clear()
+    g = Graph(tree)
+    geometry = g.node("ShaderNodeNewGeometry", "Geometry")
+    P, N, V = geometry.outputs["Position"], geometry.outputs["Normal"], geometry.outputs["Incoming"]
+    env = {t: float(getattr(o, t)) for t in ("intrinsic", "ambient", "diffuse", "specular", "attenuation")}
+    env["ambient_light"] = tuple(desc.ambient)
+    coefficients = {
+        k: (tuple(v) if p.size > 1 else float(v)) for k, p in params.MATERIAL.items() for v in [getattr(m, k)]
+    }
+    lights = [li for li in desc.lights if reaches(li, users)]
+
+    def light_sum(Kd, Ks):
+        total = ZERO
+        for li in lights:
+            src = {
+                "position": tuple(li.location),
+                "direction": unit(li.direction),
+                "color": tuple(li.color),
+                "power": 1.0,
+                "c1": li.c1,
+                "c2": li.c2,
+                "c3": li.c3,
+                "spot_size": 2.0 * li.spot_angle,
+                "spot_exponent": li.spot_exponent,
+            }
+            contribution = formulas.light(g, li.type, P, N, V, Kd, Ks, m.n, env, src)
+            total = g.vadd(total, contribution, label="Σ lights")
+        return total
+
+    I = formulas.local_intensity(g, env, coefficients, P, light_sum)
+    f = desc.fog
+    if f.enabled:
+        depth = g.node("ShaderNodeCameraData", "Camera Data").outputs["View Z Depth"]
+        I = formulas.fog(g, I, depth, f.z_a, f.z_b, f.s_a, f.s_b, tuple(f.color), 1.0)
+    if o.saturation == "clamp":
+        I = formulas.clamp01(g, I, 1.0)
+    emission = g.node("ShaderNodeEmission", "Emission")
+    g.feed(emission.inputs["Color"], I)
+    g.feed(emission.inputs["Strength"], 1.0)
+    g.feed(g.node("ShaderNodeOutputMaterial", "Output").inputs["Surface"], emission.outputs[0])
+    arrange(tree)
+    return mat
