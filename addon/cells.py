@@ -101,14 +101,40 @@ def make_task(desc: Scene, renderer: str, options: tuple[tuple[str, int], ...] =
     blender = blender_version() if RENDERERS[renderer].needs_blender else None
     identity = {"scene": scene, "renderer": renderer, "options": list(options), "blender": blender}
     text = json.dumps({**identity, "code": code_version()}, sort_keys=True)
-    return Task(hashlib.sha256(text.encode()).hexdigest(), renderer, tuple(options), scene)
+    return Task(_sha256(text), renderer, tuple(options), scene)
+
+
+def _sha256(text: str) -> str:
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
 class Cache:
-    """Renders by key in `folder`; None for no cache."""
+    """Renders by key in `folder`, and the figures of pairs of them; None for no cache."""
 
     def __init__(self, folder: Path | None):
         self.folder = Path(folder) if folder is not None else None
+        self.figure_hits = 0
+
+    def figures(self, key_a: str, key_b: str, compute: Callable[[], dict]) -> dict:
+        """compute() (the figures comparing renders key_a and key_b), or what it gave before: keyed by both
+        render keys, the metrics module's source and the FLIP version. FLIP takes most of a cached sheet's
+        time, so an unchanged sheet recomputes nothing."""
+        identity = [
+            key_a,
+            key_b,
+            (ROOT / "core" / "metrics.py").read_text(),
+            importlib.metadata.version("flip-evaluator"),
+        ]
+        path = None if self.folder is None else self.folder / f"figures-{_sha256(json.dumps(identity))}.json"
+        if path is not None and path.is_file():
+            self.figure_hits += 1
+            return json.loads(path.read_text())  # Python's json keeps inf (PSNR of equal images) as Infinity
+        figures = compute()
+        if path is not None:
+            self.folder.mkdir(parents=True, exist_ok=True)
+            text = json.dumps(figures)
+            exr.replace_atomically(path, lambda tmp: tmp.write_text(text))
+        return figures
 
     def get(self, key: str) -> Outcome | None:
         if self.folder is None or not (self.folder / f"{key}.json").is_file():

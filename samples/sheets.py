@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import functools
 import json
 import os
 import shlex
@@ -163,22 +164,23 @@ def render_cell(r: int, c: int, row, column, task, outcome, renders: Path):
     return cell, record, line
 
 
-def difference_cell(r: int, c: int, row, first, column, base, outcome):
-    """The sheet cell of |first - column| with its figures (metrics.compare), its record and CSV line."""
+def difference_cell(r: int, c: int, row, first, column, base, outcome, measured: dict | None):
+    """The sheet cell of |first - column| with its figures (`measured`: metrics.compare's, None where a render
+    failed), its record and CSV line."""
     title = f"|{first.label} - {column.label}|"
     figures = {"row": r, "column": c, "a": first.label, "b": column.label, "error": None}
-    if base.rgba is None or outcome.rgba is None:
+    if measured is None:
         figures["error"] = f"no comparison: {first.label if base.rgba is None else column.label} failed"
         cell = sheet.Cell([row.label, title, row.varying], error=figures["error"])
     else:
-        figures |= metrics.compare(base.rgba, outcome.rgba)
+        figures |= measured
         notes = sheet.figure_lines(figures)
         cell = sheet.Cell([row.label, title, row.varying], diff=(base.rgba, outcome.rgba), notes=notes)
     line = {"kind": "difference", "row": row.id, **{k: v for k, v in figures.items() if k not in ("row", "column")}}
     return cell, figures, line
 
 
-def assemble(p: sheet_plans.Plan, tasks, outcomes, renders: Path):
+def assemble(p: sheet_plans.Plan, tasks, outcomes, renders: Path, store: cells.Cache):
     """The grid of cells, row by row (renders, then differences from the first column), with the records
     of the renders and of the comparisons, and the CSV table; each render is exported to `renders`."""
     renders.mkdir(exist_ok=True)
@@ -192,7 +194,11 @@ def assemble(p: sheet_plans.Plan, tasks, outcomes, renders: Path):
             records.append(record)
             table.append(csv_line)
         for c, column in enumerate(p.columns[1:], start=1):
-            cell, figures, csv_line = difference_cell(r, n + c - 1, row, p.columns[0], column, results[0], results[c])
+            base, other, measured = results[0], results[c], None
+            if base.rgba is not None and other.rgba is not None:
+                compare = functools.partial(metrics.compare, base.rgba, other.rgba)
+                measured = store.figures(tasks[r * n].key, tasks[r * n + c].key, compare)
+            cell, figures, csv_line = difference_cell(r, n + c - 1, row, p.columns[0], column, base, other, measured)
             line.append(cell)
             comparisons.append(figures)
             table.append(csv_line)
@@ -212,7 +218,7 @@ def build(args, argv: list[str], p: sheet_plans.Plan) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     outcomes = cells.run(tasks, jobs, store, progress_printer(p))
     rendered = time.perf_counter()
-    grid, records, comparisons, table = assemble(p, tasks, outcomes, args.out / "renders")
+    grid, records, comparisons, table = assemble(p, tasks, outcomes, args.out / "renders", store)
     needs_blender = any(RENDERERS[c.renderer].needs_blender for c in p.columns)
     blender = (cells.blender_version() if needs_blender else None) or "not used"
     command = rebuild_command(argv)
@@ -245,6 +251,7 @@ def build(args, argv: list[str], p: sheet_plans.Plan) -> int:
             "hits": sum(o.cached for o in outcomes),
             "renders": len({t.key for t, o in zip(tasks, outcomes, strict=True) if not o.cached}),
             "failed": failed,
+            "figure_hits": store.figure_hits,
         },
         "jobs": jobs,
         "heat_map": {"of": "largest channel of |A - B|", "scale": "log10", "range": [10**e for e in sheet.LOG_RANGE]},

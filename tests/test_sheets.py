@@ -64,7 +64,13 @@ def test_two_presets_by_three_renderers(bpy, fake_renderers, tmp_path, capsys):
     text = (tmp_path / "slides.json").read_text()
     record = json.loads(text)
     assert json.dumps(record, indent=1, allow_nan=False) + "\n" == text  # strict JSON that round-trips
-    assert record["cache"] == {"folder": str(tmp_path / "cache"), "hits": 0, "renders": 6, "failed": 0}
+    assert record["cache"] == {
+        "folder": str(tmp_path / "cache"),
+        "hits": 0,
+        "renders": 6,
+        "failed": 0,
+        "figure_hits": 0,
+    }
     assert record["command"].startswith("python samples/sheets.py slides --preset ambient")
 
     # Pixel size: 2 rows x (3 renders + 2 differences); each row is its label lines, the image, the
@@ -183,11 +189,11 @@ def test_rerun_renders_nothing_and_a_changed_value_only_its_row(bpy, tmp_path, c
     first = sweep("5,20")
     assert first["cache"]["hits"] == 0 and first["cache"]["renders"] == 4
     again = sweep("5,20")
-    assert again["cache"]["hits"] == 4 and again["cache"]["renders"] == 0
+    assert again["cache"]["hits"] == 4 and again["cache"]["renders"] == 0 and again["cache"]["figure_hits"] == 2
     assert again["comparisons"] == first["comparisons"]
     assert capsys.readouterr().out.count(": cached") == 4
     changed = sweep("5,40")
-    assert changed["cache"]["hits"] == 2 and changed["cache"]["renders"] == 2
+    assert changed["cache"]["hits"] == 2 and changed["cache"]["renders"] == 2 and changed["cache"]["figure_hits"] == 1
     assert [c["cached"] for c in changed["cells"]] == [True, True, False, False]
     assert changed["comparisons"][0] == first["comparisons"][0] and [r["title"] for r in changed["rows"]] == [
         "n = 5",
