@@ -2,6 +2,7 @@
 
 import bpy
 
+from ..addon import preferences
 from ..addon.build import build_scene, lab_scene
 from ..core import presets
 from ..core.scene import SceneError
@@ -19,10 +20,23 @@ class ILLUMINATION_LAB_OT_build_slide_scene(bpy.types.Operator):
     preset: bpy.props.EnumProperty(
         name="Preset", description="The slide table or figure to rebuild", items=PRESET_ITEMS
     )
-    width: bpy.props.IntProperty(name="Width", description="Render width in pixels", default=512, min=1, max=8192)
-    height: bpy.props.IntProperty(name="Height", description="Render height in pixels", default=256, min=1, max=8192)
+    # Not remembered between runs: unless given, each build takes the preferences' resolution.
+    width: bpy.props.IntProperty(
+        name="Width", description="Render width in pixels", default=512, min=1, max=8192, options={"SKIP_SAVE"}
+    )
+    height: bpy.props.IntProperty(
+        name="Height", description="Render height in pixels", default=256, min=1, max=8192, options={"SKIP_SAVE"}
+    )
+
+    @classmethod
+    def description(cls, context, properties):
+        """The preset's slide and table as the tooltip (the preset menu's buttons set the preset)."""
+        return presets.get(properties.preset).summary
 
     def execute(self, context):
+        for axis, key in enumerate(("width", "height")):
+            if not self.properties.is_property_set(key):
+                setattr(self, key, preferences.resolution(context)[axis])
         try:
             desc = presets.get(self.preset).scene((self.width, self.height))
             scene = lab_scene()

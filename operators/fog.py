@@ -1,0 +1,62 @@
+"""Pick the depth fog's Z_A and Z_B (S8) from what the camera sees."""
+
+import bpy
+from mathutils import Vector
+
+from ..addon.describe import described_objects
+from ..addon.properties import ATTRIBUTE
+
+
+def depth_range(camera: bpy.types.Object, objects) -> tuple[float, float]:
+    """Nearest and farthest view depth Z of the objects' bounding-box corners.
+
+    Z is measured along the camera's viewing axis, as the model's fog reads it (Camera Data's View Z
+    Depth, core.camera.view_vectors), not as the distance to the camera.
+    """
+    matrix = camera.matrix_world
+    forward = (matrix.to_3x3() @ Vector((0.0, 0.0, -1.0))).normalized()
+    eye = matrix.translation
+    depths = [forward.dot(o.matrix_world @ Vector(corner) - eye) for o in objects for corner in o.bound_box]
+    return min(depths), max(depths)
+
+
+class ILLUMINATION_LAB_OT_fog_from_view(bpy.types.Operator):
+    """Set the fog's Z_A and Z_B to the nearest and farthest depth of the slide objects seen from the camera"""
+
+    bl_idname = "illumination_lab.fog_from_view"
+    bl_label = "Fog Range from Camera"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        if context.scene.camera is None:
+            cls.poll_message_set("The scene has no camera")
+            return False
+        if not described_objects(context.scene):
+            cls.poll_message_set("The scene has no objects with a slide material")
+            return False
+        return True
+
+    def execute(self, context):
+        scene = context.scene
+        near, far = depth_range(scene.camera, described_objects(scene))
+        if far <= 0.0:
+            self.report({"ERROR"}, f"every slide object is behind the camera {scene.camera.name!r}")
+            return {"CANCELLED"}
+        settings = getattr(scene, ATTRIBUTE)
+        settings.z_a, settings.z_b = max(near, 0.0), far
+        self.report({"INFO"}, f"Fog from Z_A = {settings.z_a:.3f} to Z_B = {settings.z_b:.3f}")
+        return {"FINISHED"}
+
+
+CLASSES = (ILLUMINATION_LAB_OT_fog_from_view,)
+
+
+def register():
+    for cls in CLASSES:
+        bpy.utils.register_class(cls)
+
+
+def unregister():
+    for cls in reversed(CLASSES):
+        bpy.utils.unregister_class(cls)

@@ -1,0 +1,100 @@
+"""Switch a slide material between flat (S13), Gouraud (S14) and Phong (S15) shading.
+
+The shading model is which group the material's "Illumination Model" node uses; every model group
+has the same material inputs, so swapping the node's tree keeps the coefficients as they are.
+"""
+
+import bpy
+
+from ..addon.properties import ATTRIBUTE
+from ..core import params as P
+from ..nodes import groups
+from ..nodes.material import SHADING_OF, model_key, model_node
+
+SHADING_ITEMS = [(s.upper(), s.capitalize(), P.SHADING_HELP[s]) for s in P.SHADINGS]
+
+
+def active_material(context) -> bpy.types.Material | None:
+    """The material the panels edit: the Properties editor's, else the active object's active one."""
+    mat = getattr(context, "material", None)
+    if mat is None and context.object is not None:
+        mat = context.object.active_material
+    return mat
+
+
+def current_shading(node: bpy.types.Node) -> str | None:
+    """The shading model (phong, gouraud, flat) of a model node; None if its group is not a model group."""
+    return SHADING_OF.get(node.node_tree.name) if node.node_tree is not None else None
+
+
+def users(scene: bpy.types.Scene, mat: bpy.types.Material) -> list[bpy.types.Object]:
+    return [o for o in scene.objects if any(slot.material == mat for slot in o.material_slots)]
+
+
+def shading_error(shading: str, mat: bpy.types.Material, objects: list[bpy.types.Object]) -> str | None:
+    """Why `mat` cannot take `shading` on `objects`, or None when it can."""
+    if not objects:
+        return f"material {mat.name!r} is on no object of this scene"
+    meshes = [o for o in objects if getattr(o, ATTRIBUTE).shape == "MESH"]
+    if shading != "phong" and len(meshes) < len(objects):
+        others = ", ".join(o.name for o in objects if o not in meshes)
+        return (
+            f"{shading.capitalize()} shading shades polygons: material {mat.name!r} is also on {others}, "
+            "which is not a polygon mesh (the F4 preset 'shading' builds some)"
+        )
+    if meshes and len(meshes) < len(objects):
+        return f"material {mat.name!r} is on both polygon meshes and other shapes; give each its own material"
+    missing = [o.name for o in meshes if o.modifiers.get(groups.MESH_SHADING) is None]
+    if missing:
+        return f"{', '.join(missing)}: no {groups.MESH_SHADING!r} modifier to evaluate polygon shading"
+    return None
+
+
+class ILLUMINATION_LAB_OT_set_shading(bpy.types.Operator):
+    """Shade the slide material flat (S13), Gouraud (S14) or Phong (S15); flat and Gouraud need polygon meshes"""
+
+    bl_idname = "illumination_lab.set_shading"
+    bl_label = "Set Shading Model"
+    bl_options = {"REGISTER", "UNDO"}
+
+    shading: bpy.props.EnumProperty(name="Shading", description="The shading model (S13-S15)", items=SHADING_ITEMS)
+
+    @classmethod
+    def poll(cls, context):
+        if model_node(active_material(context)) is None:
+            cls.poll_message_set("The active object has no slide material")
+            return False
+        return True
+
+    @classmethod
+    def description(cls, context, properties):
+        return P.SHADING_HELP[properties.shading.lower()]
+
+    def execute(self, context):
+        mat = active_material(context)
+        shading = self.shading.lower()
+        objects = users(context.scene, mat)
+        error = shading_error(shading, mat, objects)
+        if error is not None:
+            self.report({"ERROR"}, error)
+            return {"CANCELLED"}
+        shape = "mesh" if getattr(objects[0], ATTRIBUTE).shape == "MESH" else "sphere"
+        key = model_key(shading, shape)
+        tree = groups.current(groups.MODELS[key]) or groups.model_group(context.scene, key)
+        model_node(mat).node_tree = tree
+        groups.purge_unused()  # the model group no material uses any more
+        self.report({"INFO"}, f"{mat.name}: {P.SHADING_HELP[shading]}")
+        return {"FINISHED"}
+
+
+CLASSES = (ILLUMINATION_LAB_OT_set_shading,)
+
+
+def register():
+    for cls in CLASSES:
+        bpy.utils.register_class(cls)
+
+
+def unregister():
+    for cls in reversed(CLASSES):
+        bpy.utils.unregister_class(cls)

@@ -1,0 +1,118 @@
+"""Build a comparison sheet of the camera view: one render per registered renderer, then |first - each|.
+
+The renders are the Render View operator's (the node path in place, the others from the scene's
+description), so the sheet compares exactly what the buttons show; core.sheet lays it out and saves
+it (PNG, EXR, JSON, CSV) as samples/sheets.py does. The ready-made sheets of samples/sheets.py (the
+slide deck, term breakdown, sweeps) rebuild the lab scene for every row, which from the interface
+would replace the scene being worked on, so they stay on the command line.
+"""
+
+import datetime
+import time
+
+import bpy
+
+from ..addon import preferences
+from ..addon.cells import one_line
+from ..addon.renderers import RENDERERS
+from ..core import metrics, sheet
+from ..core.scene import SceneError
+from .render import can_render, description, load_image, render_view, show_image, write_render
+
+SHEET_FOLDER = "sheets"
+
+
+def sheet_rows(results: dict, errors: dict) -> tuple[list[list], list[dict]]:
+    """Two rows, every render then |first - each other|, and the figures of each difference."""
+    names = sorted([*results, *errors], key=list(RENDERERS).index)
+    renders, differences, figures = [], [], []
+    for name in names:
+        result = results.get(name)
+        if result is None:
+            renders.append(sheet.Cell([name], error=errors[name]))
+        else:
+            renders.append(sheet.Cell([name, f"{result.seconds['render']:.2f} s"], rgba=result.rgba))
+    first = names[0]
+    for name in names[1:]:
+        title = f"|{first} - {name}|"
+        if first in errors or name in errors:
+            differences.append(sheet.Cell([title], error=f"no comparison: {first if first in errors else name} failed"))
+            continue
+        m = metrics.compare(results[first].rgba, results[name].rgba)
+        figures.append({"kind": "difference", "a": first, "b": name, **m})
+        differences.append(
+            sheet.Cell([title], diff=(results[first].rgba, results[name].rgba), notes=sheet.figure_lines(m))
+        )
+    return [renders, differences], figures
+
+
+class ILLUMINATION_LAB_OT_build_sheet(bpy.types.Operator):
+    """Render the camera view with every renderer and save a sheet of the renders and their differences"""
+
+    bl_idname = "illumination_lab.build_sheet"
+    bl_label = "Build Comparison Sheet"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        return can_render(cls, context)
+
+    def execute(self, context):
+        scene = context.scene
+        wm = context.window_manager
+        names = list(RENDERERS)
+        wm.progress_begin(0, len(names) + 1)
+        start = time.perf_counter()
+        results, errors = {}, {}
+        try:
+            folder = preferences.output_folder(context)
+            description(scene)  # one message for a scene no renderer can take
+            stem = bpy.path.clean_name(scene.name)
+            for step, name in enumerate(names, start=1):
+                try:
+                    results[name] = render_view(context, name)
+                    write_render(folder / "renders", stem, name, results[name])
+                except Exception as err:  # as on the command line's sheets: the cell shows the failure
+                    errors[name] = one_line(err)
+                wm.progress_update(step)
+            if not results:
+                raise RuntimeError("; ".join(f"{n}: {e}" for n, e in errors.items()))
+            rows, figures = sheet_rows(results, errors)
+            today = datetime.date.today().isoformat()
+            footer = sheet.footer(bpy.app.version_string, today, f"Build Comparison Sheet on scene {scene.name!r}")
+            title = f"{scene.name}: every renderer on the camera view"
+            composed = sheet.compose(rows, title, footer, ["renders", f"|{names[0]} - each|"])
+            record = {
+                "sheet": stem,
+                "blender": bpy.app.version_string,
+                "date": today,
+                "renderers": names,
+                "failed": errors,
+                "comparisons": figures,
+                "seconds": {n: r.seconds for n, r in results.items()},
+            }
+            (folder / SHEET_FOLDER).mkdir(parents=True, exist_ok=True)
+            paths = sheet.save(composed, folder / SHEET_FOLDER / f"{stem}-sheet", record, figures)
+            show_image(context, load_image(paths["png"]))
+        except (SceneError, ValueError, OSError, RuntimeError) as err:
+            self.report({"ERROR"}, f"Sheet: {err}")
+            return {"CANCELLED"}
+        finally:
+            wm.progress_end()
+        if errors:
+            self.report({"WARNING"}, f"Sheet built without {', '.join(errors)}: {'; '.join(errors.values())}")
+        self.report({"INFO"}, f"Sheet: {time.perf_counter() - start:.1f} s -> {paths['png']}")
+        return {"FINISHED"}
+
+
+CLASSES = (ILLUMINATION_LAB_OT_build_sheet,)
+
+
+def register():
+    for cls in CLASSES:
+        bpy.utils.register_class(cls)
+
+
+def unregister():
+    for cls in reversed(CLASSES):
+        bpy.utils.unregister_class(cls)
