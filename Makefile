@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint bench package clean
+.PHONY: demo test lint bench package test-compat clean
 
 $(STAMP): requirements.txt
 	$(PYTHON) -m venv $(VENV)
@@ -25,8 +25,29 @@ lint: $(STAMP)
 bench: $(STAMP)
 	$(PY) samples/bench_render.py
 
+# The extension zip in dist/, with the OpenImageIO wheels the manifest lists (downloaded into wheels/).
 package: $(STAMP)
 	$(PY) samples/build_extension.py --out dist
+
+# The suite against the oldest Blender the manifest claims and the newest bpy there is, each in its own
+# venv: bpy 4.2 on CPython 3.11 (numpy < 2, OpenImageIO < 3.1), bpy 5.3 on CPython 3.13 (numpy 2,
+# OpenImageIO 3.2). Both run even if the first fails; the target fails if either does.
+PYTHON313 ?= $(firstword $(wildcard $(HOME)/.pyenv/versions/3.13*/bin/python3.13) python3.13)
+COMPAT := 4.2 5.3
+COMPAT_PYTHON_4.2 := $(PYTHON)
+COMPAT_PYTHON_5.3 := $(PYTHON313)
+
+.venv-%/.installed: requirements-%.txt
+	$(COMPAT_PYTHON_$*) -m venv .venv-$*
+	.venv-$*/bin/python -m pip install --quiet -r requirements-$*.txt
+	.venv-$*/bin/python -m pip check
+	touch $@
+
+test-compat: $(foreach v,$(COMPAT),.venv-$(v)/.installed)
+	@status=0; for v in $(COMPAT); do \
+		echo "== bpy $$v: $$(.venv-$$v/bin/python -c 'import sys; print(sys.version.split()[0])') =="; \
+		.venv-$$v/bin/python -m pytest -q -p no:cacheprovider || status=1; \
+	done; exit $$status
 
 clean:
 	rm -rf out dist .pytest_cache .ruff_cache

@@ -12,6 +12,7 @@ exit code 2, nothing written.
 from __future__ import annotations
 
 import argparse
+import atexit
 import json
 import os
 import sys
@@ -103,6 +104,7 @@ def main(argv: list[str]) -> int:
 
         bpy.ops.wm.read_factory_settings(use_empty=True)
         PACKAGE.register()
+        atexit.register(PACKAGE.unregister)  # bpy 4.2 crashes at exit while an add-on's classes are registered
     from illumination_lab.core import exr
 
     options = {k: getattr(args, k) for k in RENDER_OPTIONS if getattr(args, k) is not None}
