@@ -49,7 +49,8 @@ def build_scene(desc: Scene, scene: bpy.types.Scene, path: str = "local") -> bpy
     "local-projected" the same plus planar projected shadow polygons on the ground (S16a),
     "local-specialised" the local model as constant graphs for one render (nodes/specialised.py); "cycles"
     and "cycles-occluded" give term-matched BSDFs and light node trees (nodes/cycles.py), the latter
-    with occluded ambient, built from the description's values for one render.
+    with occluded ambient, built from the description's values for one render; "eevee" the same BSDFs
+    carrying the first light's tree in their colours, since EEVEE has no light node trees.
     """
     created: list[tuple[bpy.types.ID, str]] = []  # every new block and the name it should end up with
     old = built_collection(scene)
@@ -174,8 +175,11 @@ def _build_into(desc: Scene, scene, coll, created, path: str) -> None:
                 materials[key] = make_material(key, m, models[keys[key]])
             created.append((materials[key], key))
     else:
+        compensate = desc.lights[0] if path == "eevee" and desc.lights else None
         for key, m in desc.materials.items():
-            materials[key] = cycles.bsdf_material(key, m, desc.ambient, desc.options, path == "cycles-occluded")
+            materials[key] = cycles.bsdf_material(
+                key, m, desc.ambient, desc.options, path == "cycles-occluded", compensate
+            )
             created.append((materials[key], key))
     meshes = {}
     for index, ob in enumerate(desc.objects, start=1):
@@ -271,6 +275,8 @@ def _light(light, coll, created) -> None:
     data.energy = power
     data.color = [x / power for x in light.color] if power > 0 else (1.0, 1.0, 1.0)
     data.shadow_soft_size = 0.0  # a point source (S12); matters only to the ray-traced paths
+    if hasattr(data, "use_soft_falloff"):  # Blender 4.0+ softens point lights near the source by default
+        data.use_soft_falloff = False
     if light.type == "directional":
         data.angle = 0.0  # a sun of no angular size: parallel rays
     if light.type == "spot":

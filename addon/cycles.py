@@ -83,6 +83,13 @@ def configure(scene: bpy.types.Scene, settings: dict, filter_width: float) -> No
     scene.render.use_persistent_data = True
 
 
+def finish(rgba, depth, desc: Scene):
+    """Depth fog (S8) and saturation (S11) on a rendered linear image, per pixel from its depth pass."""
+    covered = rgba[..., 3] > 0
+    rgba[covered, :3] = model.finish(rgba[covered, :3].astype(float), depth[covered], desc.fog, desc.options)
+    return model.normalize_image(rgba) if desc.options.saturation == "normalize" else rgba
+
+
 def render_cycles(
     desc: Scene,
     spp: int = 64,
@@ -105,11 +112,7 @@ def render_cycles(
     configure(scene, chosen, 0.01)  # every sample at the pixel centre, as the local model samples
     built = time.perf_counter() - start
     passes, seconds = render.render_passes(scene, objects, finish=False)
-    rgba = passes.pop("rgba")
-    covered = rgba[..., 3] > 0
-    rgba[covered, :3] = model.finish(rgba[covered, :3].astype(float), passes["Depth"][covered], desc.fog, desc.options)
-    if desc.options.saturation == "normalize":
-        rgba = model.normalize_image(rgba)
+    rgba = finish(passes.pop("rgba"), passes["Depth"], desc)
     record = {
         "engine": "CYCLES",
         "shadows": shadows,

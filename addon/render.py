@@ -79,7 +79,8 @@ def render_passes(scene: bpy.types.Scene, objects=None, finish: bool = True) -> 
         seconds = time.perf_counter() - start
         layers = exr.read_passes(path)
     passes = {name: layers[name] for name in PASSES if name in layers}
-    passes["index"] = passes.pop("IndexOB")[..., 0].round().astype(int) - 1
+    if "IndexOB" in passes:  # EEVEE has no object-index pass
+        passes["index"] = passes.pop("IndexOB")[..., 0].round().astype(int) - 1
     rgba = passes.pop("Combined")
     if finish and scene.illumination_lab.saturation == "NORMALIZE":
         rgba = model.normalize_image(rgba)

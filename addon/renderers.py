@@ -149,6 +149,13 @@ def render_cycles_whitted(desc: Scene, depth: int = 1, spp: int = 64) -> Result:
     return result
 
 
+def render_eevee(desc: Scene, spp: int = 16) -> Result:
+    """EEVEE's shadow maps (S16b) on the term-matched scene; one light."""
+    from .eevee import render_eevee as run
+
+    return run(desc, spp)
+
+
 def render_local_shadow(desc: Scene) -> Result:
     """The local model times each light's ray-traced visibility (S16b): Whitted depth 1, via OSL."""
     from .osl_render import render
@@ -192,6 +199,9 @@ RENDERERS: dict[str, Renderer] = {
             render_cycles_whitted,
             True,
             ("depth", "spp"),
+        ),
+        Renderer(
+            "eevee", "EEVEE shadow maps on the term-matched scene (S16b), one light", render_eevee, True, ("spp",)
         ),
         Renderer("projected-shadow", "the local model with planar projected shadows (S16a)", render_projected, True),
     )

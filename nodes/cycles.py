@@ -41,8 +41,15 @@ def phong_roughness(n: float) -> float:
     return (2.0 / (n + 2.0)) ** 0.25
 
 
-def bsdf_material(name: str, m: Material, ambient, options: Options, occluded_ambient: bool) -> bpy.types.Material:
-    """Diffuse + Glossy + ambient and intrinsic emission, each omitted when its term is off or zero."""
+def bsdf_material(
+    name: str, m: Material, ambient, options: Options, occluded_ambient: bool, compensate: Light | None = None
+) -> bpy.types.Material:
+    """Diffuse + Glossy + ambient and intrinsic emission, each omitted when its term is off or zero.
+
+    `compensate` is for engines without light node trees (EEVEE): each lobe is lit in white, turned into
+    a colour (Shader to RGB, EEVEE only) and scaled by its colour times what the light's tree would
+    apply (4 pi^2 d^2 f_at (-L.D)^p, or pi for a sun), exact for that one light. (Scaling the BSDF
+    colours instead does not work: EEVEE clamps them to 1.)"""
     mat = bpy.data.materials.new(name)
     if mat.node_tree is None:  # Blender < 5.0 creates the tree only on request
         mat.use_nodes = True
@@ -53,18 +60,29 @@ def bsdf_material(name: str, m: Material, ambient, options: Options, occluded_am
     if m.checker > 0:
         geometry = g.node("ShaderNodeNewGeometry", "Geometry")
         Od = checker(g, geometry.outputs["Position"], tuple(m.Od), tuple(m.Od2), m.checker)
-    shaders = []
+    shaders, lit = [], ZERO
+    gain = None if compensate is None else _light_gain(g, compensate, options)
+
+    def lobe(node, colour):
+        nonlocal lit
+        if gain is None:
+            g.feed(node.inputs["Color"], colour)
+            shaders.append(node.outputs[0])
+            return
+        g.feed(node.inputs["Color"], ONE)
+        as_colour = g.node("ShaderNodeShaderToRGB", "lit in white")
+        g.feed(as_colour.inputs[0], node.outputs[0])
+        lit = g.vadd(lit, g.vmul(as_colour.outputs["Color"], g.scale(colour, gain)), label="lobe x colour x gain")
+
     if options.diffuse and m.kd > 0:
         diffuse = g.node("ShaderNodeBsdfDiffuse", "k_d O_d (S4)")
-        g.feed(diffuse.inputs["Color"], g.scale(Od, m.kd))
         g.feed(diffuse.inputs["Roughness"], 0.0)
-        shaders.append(diffuse.outputs[0])
+        lobe(diffuse, g.scale(Od, m.kd))
     if options.specular and m.ks > 0 and any(m.Os):
         glossy = g.node("ShaderNodeBsdfGlossy", f"k_s O_s, n = {m.n:g}")
         glossy.distribution = "BECKMANN"
-        g.feed(glossy.inputs["Color"], tuple(m.ks * c for c in m.Os))
         g.feed(glossy.inputs["Roughness"], phong_roughness(m.n))
-        shaders.append(glossy.outputs[0])
+        lobe(glossy, tuple(m.ks * c for c in m.Os))
     if m.kr > 0:  # S18: + Trace(reflect ray) x K_s, a perfect mirror
         mirror = g.node("ShaderNodeBsdfGlossy", "k_r mirror (S18)")
         mirror.distribution = "SHARP" if "SHARP" in _enum(mirror, "distribution") else "BECKMANN"
@@ -78,17 +96,18 @@ def bsdf_material(name: str, m: Material, ambient, options: Options, occluded_am
         g.feed(glass.inputs["Roughness"], 0.0)
         g.feed(glass.inputs["IOR"], m.ior)
         shaders.append(glass.outputs[0])
-    glow = ZERO
+    glow = lit
     if options.ambient and m.ka > 0:
-        glow = g.scale(g.vmul(tuple(ambient), Od), m.ka, label="I_a k_a O_d (S3)")
+        ambient_term = g.scale(g.vmul(tuple(ambient), Od), m.ka, label="I_a k_a O_d (S3)")
         if occluded_ambient:
             ao = g.node("ShaderNodeAmbientOcclusion", "occlusion", samples=1, only_local=False)  # 1 ray a sample
             g.feed(ao.inputs["Distance"], AO_DISTANCE)
-            glow = g.scale(glow, ao.outputs["AO"], label="occluded ambient")
+            ambient_term = g.scale(ambient_term, ao.outputs["AO"], label="occluded ambient")
+        glow = g.vadd(glow, ambient_term)
     if options.intrinsic and m.ki > 0:
         glow = g.vadd(glow, g.scale(ONE, m.ki), label="k_i (S2)")
     if not is_constant(glow, ZERO):
-        emission = g.node("ShaderNodeEmission", "ambient + intrinsic")
+        emission = g.node("ShaderNodeEmission", "ambient + intrinsic (+ lit lobes)")
         g.feed(emission.inputs["Color"], glow)
         # Ambient stands for light already inter-reflected: diffuse rays must not gather it again.
         diffuse_ray = g.node("ShaderNodeLightPath", "Light Path").outputs["Is Diffuse Ray"]
@@ -112,11 +131,26 @@ def bsdf_material(name: str, m: Material, ambient, options: Options, occluded_am
     return mat
 
 
+def _light_gain(g: Graph, light: Light, options: Options):
+    """The factor a light's node tree would apply, computed at the shading point instead."""
+    if light.type == "directional":
+        return SUN_FACTOR
+    position = g.node("ShaderNodeNewGeometry", "Geometry").outputs["Position"]
+    d = g.vec("DISTANCE", position, tuple(light.location), label="d")
+    gain = g.mul(POINT_FACTOR, g.mul(d, d), label="4 pi² d²")
+    if options.attenuation:
+        q = g.math("MULTIPLY_ADD", d, g.math("MULTIPLY_ADD", d, light.c3, light.c2), light.c1, label="q(d)")
+        gain = g.mul(gain, g.math("DIVIDE", 1.0, g.math("MAXIMUM", q, 1.0), label="f_at (S7)"))
+    if light.type == "spot" and light.spot_exponent != 0.0:
+        towards = g.vec("NORMALIZE", g.vec("SUBTRACT", position, tuple(light.location)), label="-L")
+        cos_angle = g.vec("DOT_PRODUCT", towards, unit(light.direction), label="-L·D")
+        gain = g.mul(gain, g.math("POWER", g.math("MAXIMUM", cos_angle, 0.0), light.spot_exponent))
+    return gain
+
+
 def light_tree(data: bpy.types.Light, light: Light, options: Options) -> None:
     """The light's node tree: strength = I_L x (4 pi^2 d^2 f_at(d) (-L.D)^p for point and spot, pi for sun)."""
     data.use_nodes = True
-    if hasattr(data, "use_soft_falloff"):  # Blender 4.0+ softens point lights near the source by default
-        data.use_soft_falloff = False
     tree = data.node_tree
     tree.nodes.clear()
     g = Graph(tree)

@@ -197,3 +197,29 @@ def test_the_nodes_renderer_equals_the_live_groups(bpy, name):
 
     desc = presets.get(name).scene(SIZE)
     assert np.abs(RENDERERS["nodes"].run(desc).rgba - render_nodes(desc).rgba).max() <= 1e-6
+
+
+def test_eevee_shadow_maps_agree_with_shadow_rays_away_from_the_edges(bpy):
+    """S16b, two-pass Z-buffer: EEVEE's shadow maps on the term-matched scene (diffuse only, so the
+    lobes are the slides') match the numpy shadow rays except near shadow outlines, where the depth
+    map's resolution, bias and filtering show (half-float output: about 1e-3)."""
+    desc = presets.get("shadows").scene((192, 96))
+    for m in desc.materials.values():
+        m.ks = 0.0
+    result = RENDERERS["eevee"].run(desc, spp=4)
+    geo = reference.geometry(desc)
+    shadowed = reference.render(desc, shadows=True)
+    unshadowed = reference.render(desc)
+    covered = (result.rgba[..., 3] > 0.99) & (geo["index"] >= 0)
+    edges = shadow_edges(desc, geo["P"], geo["N"], geo["index"], band=3)
+    away = covered & ~edges & metrics.away_from_edges(geo["index"], geo["index"], band=2)
+    diff = np.abs(result.rgba[..., :3] - shadowed[..., :3]).max(-1)
+    assert away.sum() > 0.6 * covered.sum()
+    assert np.percentile(diff[away], 99) < 5e-3 and np.median(diff[away]) < 1e-3
+    in_shadow = away & (np.abs(shadowed - unshadowed)[..., :3].max(-1) > 0.05)
+    assert in_shadow.sum() > 200 and np.median(diff[in_shadow]) < 2e-3  # the shadows are there
+
+
+def test_eevee_refuses_a_scene_with_more_than_one_light(bpy):
+    with pytest.raises(ValueError, match="exactly one light; this scene has 2"):
+        RENDERERS["eevee"].run(presets.get("multi-light").scene(SIZE))
