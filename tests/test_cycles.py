@@ -223,3 +223,17 @@ def test_eevee_shadow_maps_agree_with_shadow_rays_away_from_the_edges(bpy):
 def test_eevee_refuses_a_scene_with_more_than_one_light(bpy):
     with pytest.raises(ValueError, match="exactly one light; this scene has 2"):
         RENDERERS["eevee"].run(presets.get("multi-light").scene(SIZE))
+
+
+def test_derived_settings_match_cycles_defaults_within_the_noise(bpy):
+    """The shadows preset path traced with derived settings and with Cycles' defaults (same samples,
+    denoiser off): the two differ no more than two runs of the derived settings with other seeds do."""
+    desc = presets.get("shadows").scene((96, 48))
+    derived = cycles.derived_settings(desc, depth=4, spp=32)
+    run = lambda settings: cycles.render_cycles(desc, settings=settings).rgba  # noqa: E731
+    a, b = run(derived), run({**derived, "seed": 7})
+    c = run({**cycles.cycles_defaults(32), "seed": 3})
+    noise = metrics.errors(a, b)["rmse"]
+    assert noise > 1e-4  # it is a Monte Carlo estimate: two seeds differ
+    assert metrics.errors(a, c)["rmse"] < 1.5 * noise
+    assert abs(float(a[..., :3].mean() - c[..., :3].mean())) < 0.5 * noise  # no bias between them
