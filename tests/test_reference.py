@@ -62,7 +62,8 @@ def test_t1_reads_ia_ka_exactly():
     rgba = reference.render(desc)
     index = reference.geometry(desc)["index"]
     for k, ob in enumerate(desc.objects):
-        np.testing.assert_array_equal(rgba[index == k, :3], desc.materials[ob.material].ka)
+        # The float32 image holds float32(k_a) exactly (numpy 2 would compare with the float64 k_a).
+        np.testing.assert_array_equal(rgba[index == k, :3], np.float32(desc.materials[ob.material].ka))
 
 
 @pytest.mark.parametrize("name", list(presets.PRESETS))
