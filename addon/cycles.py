@@ -109,7 +109,7 @@ def render_cycles(
     for obj in coll.objects:
         obj.visible_shadow = shadows
     chosen = settings or derived_settings(desc, depth, spp)
-    configure(scene, chosen, 0.01)  # every sample at the pixel centre, as the local model samples
+    configure(scene, chosen, 0.01)  # 1 sample: the pixel centre; more spread over the pixel (box, any width)
     built = time.perf_counter() - start
     passes, seconds = render.render_passes(scene, objects, finish=False)
     rgba = finish(passes.pop("rgba"), passes["Depth"], desc)
