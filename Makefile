@@ -37,9 +37,11 @@ COMPAT := 4.2 5.3
 COMPAT_PYTHON_4.2 := $(PYTHON)
 COMPAT_PYTHON_5.3 := $(PYTHON313)
 
-.venv-%/.installed: requirements-%.txt
+# requirements.txt less its Blender-bound pins (bpy, numpy, OpenImageIO), then that version's pins.
+.venv-%/.installed: requirements.txt requirements-%.txt
 	$(COMPAT_PYTHON_$*) -m venv .venv-$*
-	.venv-$*/bin/python -m pip install --quiet -r requirements-$*.txt
+	grep -v -E '^(bpy|numpy|OpenImageIO)[=<>!~ ]' requirements.txt > .venv-$*/requirements-shared.txt
+	.venv-$*/bin/python -m pip install --quiet -r .venv-$*/requirements-shared.txt -r requirements-$*.txt
 	.venv-$*/bin/python -m pip check
 	touch $@
 

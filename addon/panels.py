@@ -17,8 +17,8 @@ from ..nodes.material import model_node
 from ..operators.fog import ILLUMINATION_LAB_OT_fog_from_view as FogFromView
 from ..operators.render import ILLUMINATION_LAB_OT_render_view as RenderView
 from ..operators.scene import ILLUMINATION_LAB_OT_build_slide_scene as BuildSlideScene
-from ..operators.shading import ILLUMINATION_LAB_OT_set_shading as SetShading
 from ..operators.shading import SHADING_ITEMS, active_material, current_shading
+from ..operators.shading import ILLUMINATION_LAB_OT_set_shading as SetShading
 from ..operators.sheet import ILLUMINATION_LAB_OT_build_sheet as BuildSheet
 from . import preferences
 from .build import LAB_SCENE
@@ -87,15 +87,17 @@ def draw_material(layout, context) -> None:
     row = layout.row(align=True)
     for key, label, _ in SHADING_ITEMS:
         row.operator(SetShading.bl_idname, text=label, depress=key.lower() == shading).shading = key
-    column = layout.column(align=True)
-    for key in MATERIAL_KEYS:
-        label = P.MATERIAL[key].label
-        column.prop(node.inputs[label], "default_value", text=label)
+    draw_sockets(layout.column(align=True), node, MATERIAL_KEYS)
     column = layout.column(align=True)
     column.label(text="Ray tracing only (S17-S18)")
-    for key in RAY_KEYS:
+    draw_sockets(column, node, RAY_KEYS)
+
+
+def draw_sockets(layout, node, keys) -> None:
+    """The model node's own input sockets (ranges and tooltips from core.params, via the group)."""
+    for key in keys:
         label = P.MATERIAL[key].label
-        column.prop(node.inputs[label], "default_value", text=label)
+        layout.prop(node.inputs[label], "default_value", text=label)
 
 
 def draw_model(layout, context) -> None:

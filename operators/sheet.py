@@ -94,7 +94,7 @@ class ILLUMINATION_LAB_OT_build_sheet(bpy.types.Operator):
             (folder / SHEET_FOLDER).mkdir(parents=True, exist_ok=True)
             paths = sheet.save(composed, folder / SHEET_FOLDER / f"{stem}-sheet", record, figures)
             show_image(context, load_image(paths["png"]))
-        except (SceneError, ValueError, OSError, RuntimeError) as err:
+        except (SceneError, ValueError, OSError, RuntimeError, ImportError) as err:  # ImportError: no FLIP wheel
             self.report({"ERROR"}, f"Sheet: {err}")
             return {"CANCELLED"}
         finally:

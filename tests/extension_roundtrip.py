@@ -56,9 +56,11 @@ if step == "install":
 else:
     bpy.ops.wm.read_userpref()  # what Blender does at startup (the bpy module starts from factory settings)
     assert PACKAGE in bpy.context.preferences.addons  # enabled again from the saved preferences
+    import flip_evaluator
     import OpenImageIO
 
     fact("oiio", OpenImageIO.__file__)
+    fact("flip", flip_evaluator.__file__)
     fact("oiio_version", OpenImageIO.VERSION_STRING)
     fact("resolution_preference", list(bpy.context.preferences.addons[PACKAGE].preferences.resolution))
     assert bpy.ops.illumination_lab.build_slide_scene(preset="phong-n") == {"FINISHED"}

@@ -24,21 +24,17 @@ def package(tmp_path_factory, addon):
     return build(tmp_path_factory.mktemp("dist"))
 
 
-def test_manifest_lists_one_openimageio_wheel_per_platform_and_python(addon):
+def test_manifest_lists_the_sheets_wheels_per_platform_and_python(addon):
     wheels = [Path(w).name for w in MANIFEST["wheels"]]
-    assert len(wheels) == 8 and all(w.startswith("openimageio-3.0.") for w in wheels)  # OpenImageIO < 3.1
+    assert len(wheels) == 2 * (4 + 3)
     for python in ("cp311", "cp313"):  # Blender 4.2 to 5.0, and 5.1 on
-        ours = [w for w in wheels if f"-{python}-{python}-" in w]
-        assert [next(p for p in PLATFORMS if p in w) for w in ours] == list(PLATFORMS)
+        for package, platforms in (("openimageio-3.0.21.0", PLATFORMS), ("flip_evaluator-1.7", PLATFORMS[:3])):
+            ours = [w for w in wheels if w.startswith(f"{package}-{python}-{python}-")]  # OpenImageIO < 3.1
+            assert [next(p for p in PLATFORMS if p in w) for w in ours] == list(platforms)  # FLIP: no macOS x86_64
     assert MANIFEST["platforms"] == ["linux-x64", "windows-x64", "macos-arm64", "macos-x64"]
     assert MANIFEST["blender_version_min"] == "4.2.0"
-    assert wheel_request(wheels[0])[:5] == [
-        "openimageio==3.0.21.0",
-        "--python-version",
-        "3.11",
-        "--platform",
-        PLATFORMS[0],
-    ]
+    request = ["openimageio==3.0.21.0", "--python-version", "3.11", "--platform", PLATFORMS[0]]
+    assert wheel_request(wheels[0])[:5] == request
 
 
 def test_zip_holds_the_add_on_and_the_wheels_and_nothing_else(package):
@@ -55,7 +51,7 @@ def test_zip_holds_the_add_on_and_the_wheels_and_nothing_else(package):
     assert not any("numpy" in n for n in names)  # Blender's own
     assert manifest["wheels"] == MANIFEST["wheels"]
     size = package.stat().st_size
-    assert 45e6 < size < 60e6  # 8 wheels of 6-7 MB; the add-on itself is a few hundred kB
+    assert 50e6 < size < 60e6  # 8 OpenImageIO wheels of 6-7 MB, 6 FLIP ones of 0.2-0.4 MB, the add-on's 0.2 MB
 
 
 def roundtrip(step: str, user: Path, *args: str) -> dict:
@@ -88,6 +84,7 @@ def test_zip_installs_enables_runs_and_uninstalls(package, tmp_path):
     assert sysconfig.get_platform() == "linux-x86_64" and (site / "OpenImageIO").is_dir()  # this platform's wheel
     again = roundtrip("restart", user)
     assert Path(again["oiio"]).parent == site / "OpenImageIO" and again["oiio_version"].startswith("3.0.21")
+    assert Path(again["flip"]).parent.parent == site
     assert again["resolution_preference"] == [48, 24]
     assert {"sheets/Illumination_Lab-sheet.png", "sheets/Illumination_Lab-sheet.json"} <= set(again["outputs"])
     assert again["left_over"] == [] and again["uninstalled"] and not again["add_on_folder_left"]
