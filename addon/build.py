@@ -10,9 +10,8 @@ import bpy
 from mathutils import Matrix, Vector
 
 from ..core.scene import Scene
-from ..nodes import cycles, groups
+from ..nodes import cycles, groups, specialised
 from ..nodes.material import bind_mesh_shading, drive_from, make_material, model_key, read_material
-from ..nodes.specialised import specialised_material
 from . import mesh
 from .properties import ATTRIBUTE
 
@@ -169,8 +168,8 @@ def _build_into(desc: Scene, scene, coll, created, path: str) -> None:
             k: groups.model_group(scene, k, shadowed and k in ("phong", "mesh-phong")) for k in set(keys.values())
         }
         for key, m in desc.materials.items():
-            if path == "local-specialised" and shapes.get(key) != "mesh":
-                materials[key] = specialised_material(key, desc, key)
+            if path == "local-specialised" and shapes.get(key) != "mesh" and specialised.worthwhile(desc, key):
+                materials[key] = specialised.specialised_material(key, desc, key)
             else:
                 materials[key] = make_material(key, m, models[keys[key]])
             created.append((materials[key], key))

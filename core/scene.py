@@ -181,7 +181,10 @@ def _show(v: object) -> str:
 def _num(v: object, where: str, lo: float = -math.inf, hi: float = math.inf) -> float:
     if isinstance(v, bool) or not isinstance(v, int | float):
         raise SceneError(f"{where}: expected a number, got {_show(v)}")
-    x = float(v)
+    try:
+        x = float(v)
+    except OverflowError:  # an integer too large for a float
+        x = math.inf
     if not math.isfinite(x) or not lo <= x <= hi:
         raise SceneError(f"{where} = {_show(v)} is out of range; allowed [{lo:g}, {hi:g}]")
     return x
@@ -235,7 +238,7 @@ def _object(v: object, where: str, materials: dict[str, Material]) -> Object:
     if not isinstance(name, str) or not name or len(name) > 60:
         raise SceneError(f"{where}.name: expected a non-empty string of at most 60 characters, got {_show(name)}")
     material = d.get("material")
-    if material not in materials:
+    if not isinstance(material, str) or material not in materials:
         raise SceneError(f"{where}.material = {_show(material)} names no entry of materials {sorted(materials)}")
     return Object(
         name=name,

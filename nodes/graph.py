@@ -181,6 +181,16 @@ class Graph:
             return v
         return self.vec("SCALE", v, scale=s, label=label)
 
+    def after(self, value: Value, earlier: Value):
+        """`value` unchanged, but computed only once `earlier` is: Cycles' SVM compiler emits every node
+        whose inputs are ready in one sweep, so many independent lights would all hold their results on
+        its 255-float stack at once ("out of SVM stack space"); this zero depends on the earlier result
+        (min(x, -3e38) is -3e38 for any finite x, and max(that, 0) is 0) and makes them wait in turn."""
+        x = self.node("ShaderNodeSeparateXYZ", "after")
+        self.feed(x.inputs[0], earlier)
+        zero = self.math("MAXIMUM", self.math("MINIMUM", x.outputs[0], -3.0e38), 0.0, label="0, after")
+        return self.vec("ADD", value, self.vec("SCALE", ONE, scale=zero), label="in turn")
+
     def group(self, tree: bpy.types.NodeTree, label: str = "", **inputs: Value) -> bpy.types.Node:
         node = self.node("ShaderNodeGroup" if self.tree.bl_idname == "ShaderNodeTree" else "GeometryNodeGroup", label)
         node.node_tree = tree
@@ -240,17 +250,18 @@ def add_param_socket(tree: bpy.types.NodeTree, p: Param):
 
 def arrange(tree: bpy.types.NodeTree, dx: float = 200.0, dy: float = 170.0) -> None:
     """Lay nodes out in columns by their distance from the inputs, so the formula reads left to right."""
+    feeding: dict[str, list[str]] = {}
+    for link in tree.links:  # one pass: a socket's own .links scans every link of the tree
+        feeding.setdefault(link.to_node.name, []).append(link.from_node.name)
     depth: dict[str, int] = {}
-
-    def visit(node) -> int:
-        if node.name not in depth:
-            depth[node.name] = 0
-            feeding = [link.from_node for s in node.inputs for link in s.links]
-            depth[node.name] = 1 + max((visit(n) for n in feeding), default=-1)
-        return depth[node.name]
-
+    remaining = {node.name for node in tree.nodes}
+    while remaining:  # in waves, not recursion: chains of lights run hundreds of nodes deep
+        wave = [n for n in remaining if all(f in depth for f in feeding.get(n, ()))] or sorted(remaining)
+        for name in wave:
+            depth[name] = 1 + max((depth.get(f, 0) for f in feeding.get(name, ())), default=-1)
+        remaining.difference_update(wave)
     rows: dict[int, int] = {}
     for node in tree.nodes:
-        col = visit(node)
+        col = depth[node.name]
         node.location = (col * dx, -rows.get(col, 0) * dy)
         rows[col] = rows.get(col, 0) + 1

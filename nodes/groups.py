@@ -20,7 +20,7 @@ import bpy
 
 from ..core import params as P
 from . import drivers, formulas
-from .graph import ZERO, Graph, add_param_socket, add_socket, arrange
+from .graph import ZERO, Graph, add_param_socket, add_socket, arrange, is_constant
 
 FORMAT = 3  # stored on every group; a file whose groups have another format gets them rebuilt
 SHADER, GEOMETRY = "ShaderNodeTree", "GeometryNodeTree"
@@ -28,6 +28,7 @@ LIGHTS = "IL Lights"
 LIGHT_GROUPS = {"point": "IL Point Light", "spot": "IL Spot Light", "directional": "IL Directional Light"}
 BLENDER_LIGHT_KINDS = {"POINT": "point", "SPOT": "spot", "SUN": "directional"}
 MESH_SHADING = "IL Mesh Shading"
+SEQUENCED_LIGHTS = 16  # past this many lights, each waits for the previous one (see Graph.after)
 # The material's model group for each shading model; "phong" on a polygon mesh uses S14 normals.
 MODELS = {
     "phong": "IL Local Model",
@@ -156,14 +157,17 @@ def lights_group(scene: bpy.types.Scene, tree_type: str = SHADER, shadowed: bool
         g = Graph(tree)
         gin, gout = _io(tree)
         total = ZERO
-        for obj in scene_lights(scene):
+        lights = scene_lights(scene)
+        for obj in lights:
             kind = BLENDER_LIGHT_KINDS[obj.data.type]
             node = g.group(light_group(kind, tree_type, shadowed), f"{obj.name} ({kind})")
             node.name = obj.name
             for label, *_ in SHADING:
                 g.feed(node.inputs[label], gin.outputs[label])
+            if len(lights) > SEQUENCED_LIGHTS and not is_constant(total, ZERO):
+                g.feed(node.inputs["P"], g.after(gin.outputs["P"], total))
             _bind_light(tree, node, obj, kind)
-            total = g.vadd(total, node.outputs["Color"], label="Σ lights")
+            total = g.vadd(node.outputs["Color"], total, label="Σ lights")
         g.feed(gout.inputs["Color"], total)
 
     tree = build_group(named(LIGHTS, tree_type, shadowed, scene), build, tree_type)

@@ -38,6 +38,15 @@ def reaches(light: Light, objects: list[Object]) -> bool:
     return False
 
 
+INLINE_LIGHTS = 16  # past this, a material keeps the compact live groups: Blender adds nodes in O(n) each
+
+
+def worthwhile(desc: Scene, key: str) -> bool:
+    """Whether to specialise material `key`: inlining every light costs build time per node."""
+    users = [ob for ob in desc.objects if ob.material == key]
+    return sum(reaches(li, users) for li in desc.lights) <= INLINE_LIGHTS
+
+
 def specialised_material(name: str, desc: Scene, key: str) -> bpy.types.Material:
     """The material `key` of `desc` as one constant graph: Geometry -> local model -> Emission."""
     m = desc.materials[key]

@@ -80,7 +80,7 @@ def scene_from_args(args):
         return preset.scene(tuple(args.size) if args.size else presets.DEFAULT_RESOLUTION)
     try:
         desc = Scene.from_dict(json.loads(args.scene.read_bytes().decode("utf-8")))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError, SceneError) as err:
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError, SceneError) as err:
         Parser().error(f"--scene {args.scene}: {err}")
     if args.size:
         desc.camera.resolution = tuple(args.size)

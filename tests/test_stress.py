@@ -1,0 +1,391 @@
+"""Numerical stability: every edge case of docs/conventions.md through every render path.
+
+Two kinds of checks. Light-level cases (n at 0 and huge, R.V rounded above 1, N.L <= 0, d = 0,
+c = 0, a zero normal, a spot's edge) feed one light group constant inputs on a probe plane and compare
+the rendered value with core.model on the same inputs: that reaches corners no scene geometry can.
+Scene-level cases (no light, 64 lights, a light inside an object, the viewer inside a sphere, fog
+bounds, huge intensities and exponents) render through the live node groups, the constant graphs,
+the numpy reference (analytic and on Blender's passes) and the Whitted tracer at depth 1.
+`make stress` runs the same with many more random scenes (STRESS=1).
+"""
+
+import math
+import os
+
+import numpy as np
+import pytest
+
+from illumination_lab.addon import build, render
+from illumination_lab.addon.renderers import RENDERERS, render_nodes
+from illumination_lab.core import model, presets, reference, whitted
+from illumination_lab.core.camera import view_vectors
+from illumination_lab.core.scene import Camera, Fog, Light, Material, Object, Options, Scene, SceneError
+from illumination_lab.nodes import groups
+from illumination_lab.nodes.graph import Graph
+
+STRESS = bool(os.environ.get("STRESS"))
+PASSES_BOUND = 1e-5
+
+
+# -- light-level probes ----------------------------------------------------------------------------
+
+
+def probe(bpy, kind: str, P, N, V, Kd, Ks, n, light: Light, terms=("diffuse", "specular", "attenuation")):
+    """Render one light group with constant inputs on a plane filling a 4 x 4 image; return its value."""
+    from mathutils import Vector
+
+    scene = bpy.data.scenes.get("IL Probe") or bpy.data.scenes.new("IL Probe")
+    for obj in list(scene.objects):
+        bpy.data.objects.remove(obj)
+    mat = bpy.data.materials.new("probe")
+    if mat.node_tree is None:
+        mat.use_nodes = True
+    tree = mat.node_tree
+    tree.nodes.clear()
+    g = Graph(tree)
+    node = g.group(groups.light_group(kind), "light")
+    euler = Vector(light.direction).to_track_quat("-Z", "Y").to_euler("XYZ")
+    values = {
+        "P": P,
+        "N": N,
+        "V": V,
+        "Kd": Kd,
+        "Ks": Ks,
+        "n": n,
+        "Position": light.location,
+        "Rotation": tuple(euler),
+        "Color": light.color,
+        "Power": 1.0,
+        "Spot Size": 2.0 * light.spot_angle,
+        **{
+            p: getattr(light, k)
+            for k, p in (
+                ("c1", "Attenuation c1"),
+                ("c2", "Attenuation c2"),
+                ("c3", "Attenuation c3"),
+                ("spot_exponent", "Spot Exponent p"),
+            )
+        },
+        **{t.capitalize(): float(t in terms) for t in ("diffuse", "specular", "attenuation")},
+    }
+    for socket in node.inputs:
+        if socket.name in values:
+            g.feed(
+                socket,
+                tuple(float(x) for x in values[socket.name])
+                if isinstance(values[socket.name], tuple)
+                else float(values[socket.name]),
+            )
+    emission = g.node("ShaderNodeEmission")
+    g.feed(emission.inputs["Color"], node.outputs["Color"])
+    g.feed(emission.inputs["Strength"], 1.0)
+    g.feed(g.node("ShaderNodeOutputMaterial").inputs["Surface"], emission.outputs[0])
+    plane = bpy.data.meshes.new("probe")
+    plane.from_pydata([(-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0)], [], [(0, 1, 2, 3)])
+    plane.materials.append(mat)
+    obj = bpy.data.objects.new("probe", plane)
+    scene.collection.objects.link(obj)
+    cam = bpy.data.objects.new("probe camera", bpy.data.cameras.new("probe camera"))
+    cam.data.type, cam.data.ortho_scale = "ORTHO", 1.0
+    cam.location = (0.0, 0.0, 5.0)
+    scene.collection.objects.link(cam)
+    scene.camera = cam
+    scene.render.resolution_x = scene.render.resolution_y = 4
+    render.configure_emission_path(scene)
+    passes, _ = render.render_passes(scene, [obj], finish=False)
+    return passes["rgba"][..., :3].astype(float)
+
+
+def numpy_value(P, N, V, Kd, Ks, n, light: Light, terms=("diffuse", "specular", "attenuation")):
+    options = Options(**{t: t in terms for t in ("diffuse", "specular", "attenuation")})
+    arr = [np.array([x], float) for x in (P, N, V)]
+    return model.light_contribution(light, arr[0], arr[1], arr[2], np.array(Kd), np.array(Ks), n, options)[0]
+
+
+UP = (0.0, 0.0, 1.0)
+ORIGIN = (0.0, 0.0, 0.0)
+TILTED = Light(name="L", location=(1.0, 0.0, 1.0), color=(1.0, 1.0, 1.0))  # 45 degrees off the normal
+ABOVE = Light(name="L", location=(0.0, 0.0, 2.0), color=(1.0, 1.0, 1.0))
+V_MIRROR = (-math.sqrt(0.5), 0.0, math.sqrt(0.5))  # R of TILTED about UP: R.V = 1, but not in float32
+V_NEAR = tuple(np.array([-0.7, 0.05, 0.7]) / np.linalg.norm([-0.7, 0.05, 0.7]))  # R.V just under 1
+# (name, kind, P, N, V, n, light, what the conventions table says)
+CASES = [
+    ("n = 0: (R.V)^0 = 1 over the lit side", "point", ORIGIN, UP, V_NEAR, 0.0, TILTED, None),
+    ("n < 1", "point", ORIGIN, UP, V_NEAR, 0.5, TILTED, None),
+    ("n = 1e3 underflows", "point", ORIGIN, UP, (0.0, 0.0, 1.0), 1e3, TILTED, "no highlight"),
+    ("n = 1e4 underflows", "point", ORIGIN, UP, (0.0, 0.0, 1.0), 1e4, TILTED, "no highlight"),
+    ("n = 1e6 underflows", "point", ORIGIN, UP, (0.0, 0.0, 1.0), 1e6, TILTED, "no highlight"),
+    ("n = 1e6 at R.V = 1 exactly", "point", ORIGIN, UP, UP, 1e6, ABOVE, None),
+    ("n = 40 at R.V = 1 in float64 only", "point", ORIGIN, UP, V_MIRROR, 40.0, TILTED, None),
+    (
+        "R.V rounded above 1",
+        "point",
+        ORIGIN,
+        tuple(np.array([1, 1, 1]) / math.sqrt(3)),
+        tuple(np.array([1, 1, 1]) / math.sqrt(3)),
+        1e6,
+        Light(name="L", location=(2.0, 2.0, 2.0)),
+        None,
+    ),
+    ("N.L < 0: light behind", "point", ORIGIN, UP, UP, 10.0, Light(name="L", location=(0, 0, -2)), "zero"),
+    ("N.L = 0: light in the tangent plane", "point", ORIGIN, UP, UP, 0.0, Light(name="L", location=(2, 0, 0)), "zero"),
+    ("d = 0: light at the point", "point", ORIGIN, UP, UP, 0.0, Light(name="L", location=ORIGIN), "zero"),
+    ("c1 = c2 = c3 = 0", "point", ORIGIN, UP, V_NEAR, 5.0, Light(name="L", location=(1, 0, 1), c1=0.0), None),
+    ("zero normal", "point", ORIGIN, (0.0, 0.0, 0.0), UP, 0.0, TILTED, "zero"),
+    ("huge intensity", "point", ORIGIN, UP, V_NEAR, 5.0, Light(name="L", location=(1, 0, 1), color=(1e4,) * 3), None),
+    (
+        "spot inside its cone",
+        "spot",
+        ORIGIN,
+        UP,
+        UP,
+        5.0,
+        Light(name="L", type="spot", location=(0, 0, 2), direction=(0.1, 0, -1), spot_angle=0.4, spot_exponent=3),
+        None,
+    ),
+    (
+        "spot outside its cone",
+        "spot",
+        ORIGIN,
+        UP,
+        UP,
+        5.0,
+        Light(name="L", type="spot", location=(0, 0, 2), direction=(1, 0, -1), spot_angle=0.4),
+        "zero",
+    ),
+    (
+        "spot exponent 0",
+        "spot",
+        ORIGIN,
+        UP,
+        UP,
+        5.0,
+        Light(name="L", type="spot", location=(0, 0, 2), direction=(0.1, 0, -1), spot_angle=0.4, spot_exponent=0),
+        None,
+    ),
+    (
+        "directional from behind",
+        "directional",
+        ORIGIN,
+        UP,
+        UP,
+        5.0,
+        Light(name="L", type="directional", direction=(0, 0, 1)),
+        "zero",
+    ),
+]
+
+
+@pytest.mark.parametrize(("name", "kind", "P", "N", "V", "n", "light", "expect"), CASES, ids=[c[0] for c in CASES])
+def test_light_group_edge_cases_match_numpy(bpy, name, kind, P, N, V, n, light, expect):
+    Kd, Ks = (0.6, 0.5, 0.4), (0.7, 0.8, 0.9)
+    got = probe(bpy, kind, P, N, V, Kd, Ks, n, light)
+    want = numpy_value(P, N, V, Kd, Ks, n, light)
+    assert np.isfinite(got).all() and np.isfinite(want).all()
+    assert (np.abs(got - want) <= float32_bound(np.broadcast_to(want, got.shape), n)).all(), (got[0, 0], want)
+    if expect == "zero":
+        assert np.abs(want).max() == 0.0
+    if expect == "no highlight":  # only the diffuse part is left
+        diffuse = numpy_value(P, N, V, Kd, Ks, n, light, terms=("diffuse", "attenuation"))
+        np.testing.assert_allclose(want, diffuse, atol=1e-12)
+
+
+def test_pow_conventions_are_the_nodes(bpy):
+    """n = 0 lights the whole lit side with the highlight colour; a huge n keeps only R.V = 1 exactly."""
+    Kd, Ks = (0.0, 0.0, 0.0), (0.5, 0.5, 0.5)
+    lit = probe(bpy, "point", ORIGIN, UP, V_NEAR, Kd, Ks, 0.0, TILTED, terms=("specular",))
+    np.testing.assert_allclose(lit, 0.5, atol=1e-6)  # k_s (R.V)^0 with I_L = 1
+    peak = probe(bpy, "point", ORIGIN, UP, UP, Kd, Ks, 1e6, ABOVE, terms=("specular",))
+    np.testing.assert_allclose(peak, 0.5, atol=1e-6)  # R.V = 1 exactly: 1^n = 1 for any n
+    off_peak = probe(bpy, "point", ORIGIN, UP, V_NEAR, Kd, Ks, 1e6, TILTED, terms=("specular",))
+    assert np.abs(off_peak).max() == 0.0  # underflow to exactly 0, never NaN
+
+
+# -- scene-level cases: every render path ----------------------------------------------------------
+
+
+def one_camera(res=(48, 24)) -> Camera:
+    return presets.front_camera(res)
+
+
+def float32_bound(values: np.ndarray, n: float) -> np.ndarray:
+    """What float32 arithmetic allows against float64: 1e-5 absolute, growing with the value's size past
+    1, and with n, since (R.V)^n turns R.V's few-ulp rounding (about 5e-7) into n times that relative
+    error (docs/conventions.md, float precision)."""
+    return max(PASSES_BOUND, 5.0e-7 * (n + 10.0)) * np.maximum(1.0, np.abs(values[..., :3]))
+
+
+def paths(bpy, desc: Scene, *, whitted_ok: bool = True) -> dict[str, np.ndarray]:
+    """The image of `desc` from every path that renders the local model, plus node-vs-passes checks."""
+    live = render_nodes(desc)
+    constant = RENDERERS["nodes"].run(desc)
+    p = live.passes
+    on_passes = reference.shade_passes(live.scene, p["Position"].astype(float), p["Normal"].astype(float), p["index"])
+    out = {"live": live.rgba, "constant": constant.rgba, "passes": on_passes, "analytic": reference.render(desc)}
+    if whitted_ok:  # Whitted at depth 1 is the local model with shadow rays (S17)
+        out["whitted"] = whitted.render(desc, depth=1)[0]
+        shadowed = reference.render(desc, shadows=True)
+        scale = max(1.0, float(np.abs(shadowed).max()))
+        assert np.abs(out["whitted"] - shadowed).max() <= 1e-6 * scale
+    for name, img in out.items():
+        assert np.isfinite(img).all(), name
+    covered = live.rgba[..., 3] > 0
+    n = max(m.n for m in desc.materials.values())
+    assert (np.abs(live.rgba[..., :3] - on_passes[..., :3]) <= float32_bound(on_passes, n))[covered].all()
+    assert np.abs(live.rgba - constant.rgba).max() <= 1e-6 * max(1.0, float(np.abs(live.rgba).max()))
+    return out
+
+
+def spheres(lights, materials=None, options=None, fog=None, res=(48, 24), centers=presets.SPHERE_X) -> Scene:
+    mats = materials or [
+        Material(ka=0.3, kd=0.6, ks=0.5, n=20.0, Od=c) for c in ((0.9, 0.3, 0.2), (0.3, 0.8, 0.3), (0.3, 0.4, 0.9))
+    ]
+    return Scene(
+        camera=one_camera(res),
+        objects=[
+            Object(name=f"S{i}", material=f"m{i}", center=(x, 0.0, 0.0), segments=128, rings=64)
+            for i, x in enumerate(centers)
+        ],
+        materials={f"m{i}": m for i, m in enumerate(mats)},
+        lights=list(lights),
+        ambient=(0.4, 0.4, 0.4),
+        fog=fog or Fog(),
+        options=options or Options(attenuation=True),
+    )
+
+
+def ambient_of(desc: Scene, index: np.ndarray) -> np.ndarray:
+    out = np.zeros((*index.shape, 3))
+    for k, ob in enumerate(desc.objects):
+        m = desc.materials[ob.material]
+        out[index == k] = np.multiply(desc.ambient, np.multiply(m.ka, m.Od))
+    return out
+
+
+def test_no_light_leaves_the_ambient_term(bpy):
+    desc = spheres([])
+    images = paths(bpy, desc)
+    index = reference.geometry(desc)["index"]
+    for name, img in images.items():
+        np.testing.assert_allclose(
+            img[..., :3][index >= 0], ambient_of(desc, index)[index >= 0], atol=1e-6, err_msg=name
+        )
+
+
+def test_64_lights_sum_in_every_path(bpy):
+    rng = np.random.default_rng(64)
+    kinds = ("point", "spot", "directional")
+    lights = [
+        Light(
+            name=f"L{i:02d}",
+            type=kinds[i % 3],
+            location=tuple(rng.uniform(-5, 5, 3) + np.array([0.0, -4.0, 2.0])),
+            direction=tuple(rng.uniform(-1, 1, 3) - (0, 0, 0.5)),
+            color=tuple(rng.uniform(0, 0.06, 3)),
+            c1=float(rng.uniform(0, 1)),
+            c3=float(rng.uniform(0, 0.2)),
+            spot_angle=0.8,
+        )
+        for i in range(64)
+    ]
+    desc = spheres(lights, options=Options(attenuation=True, saturation="none"))
+    images = paths(bpy, desc)
+    assert np.abs(images["live"] - images["analytic"])[..., :3].max() > 0  # the lights do show
+    assert len(bpy.data.node_groups["IL Lights"].nodes) >= 64
+
+
+def test_a_light_inside_a_sphere_lights_only_the_others(bpy):
+    """The light at the centre sphere's centre: every outer point of it has N.L < 0, so ambient only."""
+    desc = spheres([Light(name="L", location=(0.0, 0.0, 0.0), color=(2.0, 2.0, 2.0))])
+    images = paths(bpy, desc, whitted_ok=False)
+    index = reference.geometry(desc)["index"]
+    centre = index == 1
+    for name in ("live", "constant", "analytic"):
+        np.testing.assert_allclose(images[name][..., :3][centre], ambient_of(desc, index)[centre], atol=1e-6)
+    assert images["live"][..., :3][index == 0].max() > ambient_of(desc, index)[index == 0].max() + 0.1
+    # Whitted: the light sits inside an object, so its shadow rays are blocked for the other spheres too.
+    traced = whitted.render(desc, depth=1)[0]
+    np.testing.assert_allclose(traced[..., :3][index >= 0], ambient_of(desc, index)[index >= 0], atol=1e-6)
+
+
+def test_the_viewer_inside_a_sphere_sees_its_inner_side_lit_from_inside(bpy):
+    """Back faces: the normal faces the viewer (Cycles' rule, the reference's too)."""
+    desc = Scene(
+        camera=Camera(matrix_world=one_camera().matrix_world, resolution=(48, 24)),
+        objects=[Object(name="Dome", material="m", center=(0.0, -10.0, 0.0), radius=4.0, segments=128, rings=64)],
+        materials={"m": Material(ka=0.2, kd=0.7, ks=0.3, n=10.0)},
+        lights=[Light(name="L", location=(1.0, -9.0, 1.0), color=(1.0, 1.0, 1.0))],
+        ambient=(0.5, 0.5, 0.5),
+        options=Options(),
+    )
+    images = paths(bpy, desc)
+    hit = images["analytic"][..., 3] > 0
+    assert hit.all()  # the sphere surrounds the camera
+    assert images["analytic"][..., 0].max() > 0.3  # lit from inside
+
+
+@pytest.mark.parametrize(("z_a", "z_b"), [(12.0, 12.0), (14.0, 9.0)], ids=["Z_A = Z_B", "Z_A > Z_B"])
+def test_fog_with_collapsed_or_reversed_bounds_is_a_step_at_z_a(bpy, z_a, z_b):
+    fog = Fog(enabled=True, z_a=z_a, z_b=z_b, s_a=0.1, s_b=0.9, color=(0.2, 0.4, 0.6))
+    desc = spheres([presets.slide_light(0.8)], fog=fog, centers=(-2.5, 0.0, 2.5))
+    desc.objects[0].center, desc.objects[2].center = (-2.5, -2.0, 0.0), (2.5, 4.0, 0.0)  # depths 7-9 and 13-15
+    images = paths(bpy, desc)
+    clear = reference.render(Scene(**{**desc.__dict__, "fog": Fog()}))
+    g = reference.geometry(desc)
+    Z = view_vectors(desc.camera, g["P"])[1][..., 0]
+    for region, S in ((z_a - 1e-3 > Z, 0.1), (z_a + 1e-3 < Z, 0.9)):
+        mask = region & (g["index"] >= 0) & (clear[..., :3].max(-1) < 1)
+        expected = (1 - S) * clear[..., :3][mask] + S * np.array(fog.color)
+        np.testing.assert_allclose(images["analytic"][..., :3][mask], expected, atol=1e-6)
+
+
+def test_the_camera_inside_fog_blends_the_nearest_points_by_s_a(bpy):
+    fog = Fog(enabled=True, z_a=0.0, z_b=30.0, s_a=0.5, s_b=1.0, color=(1.0, 0.0, 0.0))
+    desc = spheres([presets.slide_light(0.8)], fog=fog)
+    images = paths(bpy, desc)
+    red_share = images["analytic"][..., 0] / np.maximum(images["analytic"][..., :3].sum(-1), 1e-9)
+    assert red_share[images["analytic"][..., 3] > 0].min() > 0.45  # at least half the fog colour everywhere
+
+
+@pytest.mark.parametrize("saturation", ["clamp", "normalize", "none"])
+def test_huge_intensities_stay_finite(bpy, saturation):
+    desc = spheres([presets.slide_light(1.0e4)], options=Options(saturation=saturation))
+    images = paths(bpy, desc)
+    covered = images["analytic"][..., 3] > 0
+    peak = images["analytic"][..., :3][covered].max()
+    assert (peak == 1.0) if saturation != "none" else (peak > 1.0e3)
+
+
+@pytest.mark.parametrize("n", [1.0e3, 1.0e4, 1.0e6])
+def test_huge_exponents_shrink_the_highlight_to_nothing_not_nan(bpy, n):
+    desc = spheres([presets.slide_light(0.8)], materials=[Material(ka=0.3, kd=0.5, ks=0.9, n=n)] * 3)
+    images = paths(bpy, desc)
+    no_specular = reference.render(Scene(**{**desc.__dict__, "options": Options(attenuation=True, specular=False)}))
+    covered = images["analytic"][..., 3] > 0
+    extra = (images["analytic"] - no_specular)[..., :3][covered].max(-1)
+    assert (extra > 1e-3).sum() <= {1.0e3: 12, 1.0e4: 3, 1.0e6: 1}[n]  # a point of light, not a disc
+
+
+def test_out_of_range_values_are_refused_at_the_door_and_clamped_by_the_sockets(bpy):
+    """Coefficients and fog amounts outside [0, 1], negative intensities: every entry point rejects them
+    (core.scene is the one gate); the group node's sockets clamp what a user types to the same range."""
+    for path, value in (
+        (("materials", "left", "ka"), 1.5),
+        (("materials", "left", "Od"), [1.2, 0, 0]),
+        (("fog", "s_a"), -0.1),
+        (("lights", 0, "color"), [-1, 1, 1]),
+    ):
+        d = presets.get("rgb").scene((32, 16)).to_dict()
+        target = d
+        for key in path[:-1]:
+            target = target[key]
+        target[path[-1]] = value
+        with pytest.raises(SceneError, match="out of range"):
+            Scene.from_dict(d)
+    build.build_scene(presets.get("rgb").scene((32, 16)), build.lab_scene())
+    node = bpy.data.materials["left"].node_tree.nodes["Illumination Model"]
+    node.inputs["Ambient k_a"].default_value = 1.5
+    assert (
+        node.inputs["Ambient k_a"].default_value == pytest.approx(1.0)
+        or bpy.data.node_groups["IL Local Model"].interface.items_tree["Ambient k_a"].max_value == 1.0
+    )
