@@ -1,25 +1,50 @@
-"""Validate and build the extension zip with Blender's own extension tool (as `blender --command extension`).
+"""Validate and build the extension zips with Blender's own extension tool (as `blender --command extension`).
 
     python samples/build_extension.py [--out dist]
 
-First fetches the OpenImageIO wheels the manifest lists (`wheels = [...]`) into wheels/, each with
-`pip download --only-binary=:all: --no-deps --platform P --python-version V`, skipping those already
-there; the manifest's file names say which version, Python and platform each one is. Runs with the
-PyPI bpy (which carries the tool) or inside Blender; prints the zip's path.
+Builds two zips, one per Python that Blender has used since 4.2, each with its wheels:
+
+    illumination_lab-0.1.0.zip              Blender 4.2 to 5.0 (Python 3.11): blender_manifest.toml as it is
+    illumination_lab-0.1.0-blender-5.1.zip  Blender 5.1 on (Python 3.13): the same manifest for 5.1 and cp313
+
+First fetches the wheels each manifest lists into wheels/, each with `pip download --only-binary=:all:
+--no-deps --platform P --python-version V`, skipping those already there; the file names say which
+version, Python and platform each one is. Runs with the PyPI bpy (which carries the tool) or inside
+Blender; prints the zips' paths.
 """
 
 import argparse
+import shutil
 import subprocess
 import sys
+import tempfile
 import tomllib
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 MANIFEST = ROOT / "blender_manifest.toml"
+# Python -> (text replacements turning the manifest into that Python's, zip name suffix).
+VARIANTS = {
+    "3.11": ((), ""),
+    "3.13": (
+        (
+            ('blender_version_min = "4.2.0"', 'blender_version_min = "5.1.0"'),
+            ('blender_version_max = "5.1.0"\n', ""),
+            ("-cp311-cp311-", "-cp313-cp313-"),
+        ),
+        "-blender-5.1",
+    ),
+}
 
 
-def manifest() -> dict:
-    return tomllib.loads(MANIFEST.read_text())
+def manifest_text(python: str) -> str:
+    """The manifest for Blender's Python `python`; each replacement must apply, so none goes stale."""
+    text = MANIFEST.read_text()
+    for old, new in VARIANTS[python][0]:
+        if old not in text:
+            raise ValueError(f"blender_manifest.toml has no {old!r} to make the Python {python} manifest from")
+        text = text.replace(old, new)
+    return text
 
 
 def blender_ext() -> Path:
@@ -43,9 +68,9 @@ def wheel_request(filename: str) -> list[str]:
     ]
 
 
-def fetch_wheels() -> list[Path]:
-    """Download every wheel the manifest lists that wheels/ lacks; return the paths of all of them."""
-    paths = [ROOT / w for w in manifest().get("wheels", [])]
+def fetch_wheels(text: str) -> list[Path]:
+    """Download every wheel the manifest `text` lists that wheels/ lacks; return the paths of all of them."""
+    paths = [ROOT / w for w in tomllib.loads(text).get("wheels", [])]
     for path in paths:
         if not path.is_file():
             path.parent.mkdir(parents=True, exist_ok=True)
@@ -63,17 +88,39 @@ def run_tool(*args: str) -> None:
         raise RuntimeError(f"blender_ext.py {args[0]} failed:\n{done.stdout}{done.stderr}")
 
 
-def build(out: Path) -> Path:
-    """Fetch the wheels, validate the manifest, build the zip into `out`, and return the zip's path."""
-    fetch_wheels()
-    run_tool("validate", str(ROOT))
+def build_one(source: Path, out: Path, suffix: str) -> Path:
+    fields = tomllib.loads((source / "blender_manifest.toml").read_text())
+    zip_path = out / f"{fields['id']}-{fields['version']}{suffix}.zip"
+    run_tool("validate", str(source))
+    run_tool("build", "--source-dir", str(source), "--output-filepath", str(zip_path))
+    return zip_path
+
+
+def build(out: Path) -> dict[str, Path]:
+    """Fetch the wheels, validate and build each zip into `out`; {Blender's Python: zip path}.
+
+    Each zip is built from a copy of the add-on holding its manifest and only its wheels (the tool
+    packs every file of the source folder, listed as a wheel or not).
+    """
     out.mkdir(parents=True, exist_ok=True)
-    run_tool("build", "--source-dir", str(ROOT), "--output-dir", str(out))
-    fields = manifest()
-    return out / f"{fields['id']}-{fields['version']}.zip"
+    zips = {}
+    for python, (_, suffix) in VARIANTS.items():
+        text = manifest_text(python)
+        wheels = fetch_wheels(text)
+        with tempfile.TemporaryDirectory(prefix="il-extension-") as tmp:
+            source = Path(tmp) / ROOT.name
+            skip = shutil.ignore_patterns(".*", "__pycache__", "wheels", "dist", "out", "build", "tests", "samples")
+            shutil.copytree(ROOT, source, ignore=skip)
+            (source / "blender_manifest.toml").write_text(text)
+            (source / "wheels").mkdir()
+            for wheel in wheels:
+                shutil.copy2(wheel, source / "wheels" / wheel.name)
+            zips[python] = build_one(source, out, suffix)
+    return zips
 
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--out", type=Path, default=ROOT / "dist", help="folder for the zip (default: dist/)")
-    print(build(parser.parse_args().out))
+    parser.add_argument("--out", type=Path, default=ROOT / "dist", help="folder for the zips (default: dist/)")
+    for python, path in build(parser.parse_args().out).items():
+        print(f"{path}  (Blender with Python {python})")

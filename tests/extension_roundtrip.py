@@ -1,8 +1,9 @@
 """Run in fresh bpy processes by test_extension.py, sharing one BLENDER_USER_RESOURCES:
 
-    python extension_roundtrip.py install -- ZIP   install and enable the zip, save the preferences, run every operator
-    python extension_roundtrip.py restart          the next session: enabled at startup, its wheel first on sys.path;
-                                                   build a sheet with it, then disable and uninstall
+    python extension_roundtrip.py install -- ZIP   install and enable the zip, run every operator
+    python extension_roundtrip.py restart          the next session: its wheels first on sys.path; enable it,
+                                                   build a sheet with them, then disable and uninstall
+    python extension_roundtrip.py refuse -- ZIP    a zip for another Blender: refused, nothing installed
 
 Blender appends the wheels' site-packages to sys.path in the session that installs them, and puts it
 before the other site-packages from the next start on; so the wheel is checked after a restart.
@@ -31,13 +32,21 @@ def outputs():
     return sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file())
 
 
-if step == "install":
+if step == "refuse":
+    try:
+        result = bpy.ops.extensions.package_install_files(
+            filepath=sys.argv[sys.argv.index("--") + 1], repo="user_default"
+        )
+        fact("refused", sorted(result))
+    except RuntimeError as err:
+        fact("refused", str(err))
+    fact("installed", os.path.exists(os.path.join(repos[index].directory, "illumination_lab")))
+elif step == "install":
     zip_path = sys.argv[sys.argv.index("--") + 1]
     installed = bpy.ops.extensions.package_install_files(filepath=zip_path, repo="user_default", enable_on_install=True)
     assert installed == {"FINISHED"} and PACKAGE in bpy.context.preferences.addons
     prefs = bpy.context.preferences.addons[PACKAGE].preferences
     prefs.resolution, prefs.samples = (48, 24), 1
-    bpy.ops.wm.save_userpref()
     fact("output_folder", str(sys.modules[f"{PACKAGE}.addon.preferences"].output_folder()))
     fact("extension_user", bpy.utils.extension_path_user(PACKAGE))
     fact("panels", sorted(n for n in dir(bpy.types) if n.endswith("PT_illumination_lab")))
@@ -54,15 +63,17 @@ if step == "install":
         assert bpy.ops.illumination_lab.render_view(renderer=renderer) == {"FINISHED"}
     fact("outputs", outputs())
 else:
-    bpy.ops.wm.read_userpref()  # what Blender does at startup (the bpy module starts from factory settings)
-    assert PACKAGE in bpy.context.preferences.addons  # enabled again from the saved preferences
+    # Blender enables it at startup from the saved preferences; the bpy module starts from factory
+    # settings, and bpy 4.2's wm.read_userpref crashes, so enable it as the preferences would.
+    bpy.ops.preferences.addon_enable(module=PACKAGE)
     import flip_evaluator
     import OpenImageIO
 
     fact("oiio", OpenImageIO.__file__)
     fact("flip", flip_evaluator.__file__)
     fact("oiio_version", OpenImageIO.VERSION_STRING)
-    fact("resolution_preference", list(bpy.context.preferences.addons[PACKAGE].preferences.resolution))
+    prefs = bpy.context.preferences.addons[PACKAGE].preferences
+    prefs.resolution, prefs.samples = (48, 24), 1
     assert bpy.ops.illumination_lab.build_slide_scene(preset="phong-n") == {"FINISHED"}
     assert bpy.ops.illumination_lab.build_sheet() == {"FINISHED"}  # its text drawn by the wheel's OpenImageIO
     fact("outputs", outputs())
