@@ -14,6 +14,7 @@ so the main script must load the package when imported, as samples/sheets.py doe
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import hashlib
 import importlib
@@ -178,7 +179,9 @@ def prepare_blender() -> None:
 
     if not hasattr(bpy.types.Scene, ATTRIBUTE):
         bpy.ops.wm.read_factory_settings(use_empty=True)
-        importlib.import_module(PACKAGE).register()
+        package = importlib.import_module(PACKAGE)
+        package.register()
+        atexit.register(package.unregister)  # bpy 4.2 crashes at exit while an add-on's classes are registered
 
 
 def render(task: Task) -> Outcome:

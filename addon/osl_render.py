@@ -8,6 +8,7 @@ Blender's bundled OpenImageIO, while the sheets need the pip one (it can draw te
 
 from __future__ import annotations
 
+import atexit
 import json
 import subprocess
 import sys
@@ -84,6 +85,7 @@ def _child(scene_json: Path, out: Path) -> None:
     spec.loader.exec_module(package)
     bpy.ops.wm.read_factory_settings(use_empty=True)
     package.register()
+    atexit.register(package.unregister)  # bpy 4.2 crashes at exit while an add-on's classes are registered
     from illumination_lab.addon import build
     from illumination_lab.addon import render as node_render
     from illumination_lab.core.scene import Scene
