@@ -22,8 +22,9 @@ lint: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 
+# Run time against error for every render path -> out/bench/ (docs/bench.md). QUICK=1: CI's small version.
 bench: $(STAMP)
-	$(PY) samples/bench_render.py
+	$(PY) samples/bench_render.py $(if $(QUICK),--quick) $(BENCH_ARGS)
 
 # The extension zip in dist/, with the OpenImageIO wheels the manifest lists (downloaded into wheels/).
 package: $(STAMP)

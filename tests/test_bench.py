@@ -1,0 +1,106 @@
+"""The benchmark harness (samples/bench_render.py, docs/bench.md): every render path has a plan, the
+time-to-error arithmetic, and the quick harness on a tiny configuration writing outputs that parse."""
+
+import csv
+import json
+import math
+import struct
+import subprocess
+import sys
+from pathlib import Path
+
+import bench_render
+import pytest
+
+from illumination_lab.addon.renderers import RENDERERS
+
+SCRIPT = Path(bench_render.__file__)
+
+
+def test_every_registered_renderer_has_a_bench_plan():
+    # A renderer added to the registry must join the benchmark (issue 9: "each new one joins").
+    assert set(bench_render.PLANS) == set(RENDERERS) == set(bench_render.PATH_ORDER)
+
+
+def power_law(spps):
+    """Points whose RMSE falls as 0.1 / sqrt(spp) and whose time is 0.1 s per sample."""
+    return [{"spp": s, "rmse": 0.1 / math.sqrt(s), "wall_s": 0.1 * s} for s in spps]
+
+
+def test_time_to_error_interpolates_in_log_log_and_extrapolates_past_the_search():
+    # RMSE 0.01 is reached at exactly 100 spp, 10 s, on these points.
+    inside = bench_render.crossing(power_law([16, 32, 64, 128, 256]), 0.01)
+    assert inside["reached"] and not inside["extrapolated"] and inside["bracket"] == [64, 128]
+    assert inside["spp"] == pytest.approx(100.0, rel=1e-9)
+    assert inside["seconds"] == pytest.approx(10.0, rel=1e-9)
+    beyond = bench_render.crossing(power_law([16, 32, 64]), 0.01)
+    assert not beyond["reached"] and beyond["extrapolated"]
+    assert beyond["spp"] == pytest.approx(100.0, rel=1e-9)
+    assert beyond["seconds"] == pytest.approx(10.0, rel=1e-9)
+    first = bench_render.crossing(power_law([1, 2]), 0.5)
+    assert first["reached"] and first["seconds"] == pytest.approx(0.1)
+    flat = bench_render.crossing([{"spp": 1, "rmse": 0.1, "wall_s": 1.0}, {"spp": 2, "rmse": 0.1, "wall_s": 2.0}], 0.01)
+    assert flat["seconds"] is None and not flat["reached"]
+
+
+def test_pareto_front_keeps_only_points_nothing_beats_on_time_and_error():
+    pts = [{"wall_ratio": t, "rmse": e, "k": k} for k, (t, e) in enumerate([(1, 5), (2, 3), (3, 4), (4, 1), (5, 1)])]
+    assert [p["k"] for p in bench_render.pareto(pts)] == [0, 1, 3]
+
+
+def test_bad_arguments_exit_2_before_rendering(tmp_path):
+    for args in (["--paths", "nodes,nope"], ["--runs", "0"]):
+        done = subprocess.run(
+            [sys.executable, str(SCRIPT), *args, "--out", str(tmp_path)], capture_output=True, text=True
+        )
+        assert done.returncode == 2, done.stderr
+        assert "error:" in done.stderr
+    assert not any(tmp_path.iterdir())
+
+
+def finite(x) -> bool:
+    return isinstance(x, int | float) and math.isfinite(x)
+
+
+def test_quick_harness_on_a_tiny_configuration_writes_outputs_that_parse(tmp_path):
+    cmd = [sys.executable, str(SCRIPT), "--quick", "--sizes", "32", "24", "--runs", "1", "--max-spp", "2"]
+    cmd += ["--paths", "nodes,cycles,whitted", "--memory-renders", "3", "--out", str(tmp_path)]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    report = json.loads((tmp_path / "bench.json").read_text())
+    points = report["points"]
+    assert {p["path"] for p in points} == {"reference", "nodes", "cycles", "whitted"}
+    assert {p["size"] for p in points} == {"32x32", "24x24"}
+    for p in points:
+        for key in ("build_s", "render_s", "wall_s", "baseline_s", "wall_ratio", "rmse", "rmse_raw", "max_abs"):
+            assert finite(p[key]) and p[key] >= 0.0, (p["curve"], key, p[key])
+        assert p["wall_s"] > 0.0 and p["runs"] == 1
+    for p in points:
+        if p["path"] == "reference":
+            assert p["rmse"] == 0.0  # itself
+        elif p["path"] == "nodes":  # the tessellation's error, one pixel in from the outlines
+            assert 0.0 < p["rmse"] < 5e-3 and p["reference"].startswith("numpy reference")
+        else:  # noisy renders against a converged one: an error, and a converged image with its noise
+            assert 0.0 < p["rmse"] < 0.5 and finite(p["ref_noise"]) and p["ref_noise"] > 0.0
+    for c in report["converged"]:
+        assert finite(c["noise_rmse"]) and c["noise_rmse"] > 0.0 and c["spp"] >= 1
+    tte = report["time_to_error"]
+    assert [(r["path"], r["target_rmse"]) for r in tte] == [("cycles", t) for t in bench_render.TARGETS]
+    for r in tte:
+        for side in ("derived", "defaults"):
+            assert r[side]["seconds"] is None or (finite(r[side]["seconds"]) and r[side]["seconds"] > 0.0)
+    sweeps = report["memory"]["sweeps"]
+    assert len(sweeps) == 2
+    for s in sweeps:
+        assert s["rss_start_kib"] > 0 and s["peak_hwm_kib"] >= s["rss_end_kib"] > 0 and finite(s["growth_pct"])
+    assert {t["target"].split(" ")[0] for t in report["targets"]} >= {"derived", "memory"}
+    with (tmp_path / "points.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == len(points)
+    assert all(math.isfinite(float(r["wall_s"])) and math.isfinite(float(r["rmse"])) for r in rows)
+    png = (tmp_path / "error_vs_time.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    width, height = struct.unpack(">II", png[16:24])
+    assert width > 400 and height > 300 and len(png) > 10_000
+    md = (tmp_path / "bench.md").read_text()
+    assert "## Targets" in md and "| nodes |" in md and "Blender" in md
