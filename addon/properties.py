@@ -9,12 +9,27 @@ import bpy
 from ..core import params as P
 from ..core.scene import Options
 
+
+def tag_owner(self, context) -> None:
+    """Drivers read these values; setting one from Python does not re-evaluate them by itself, so
+    tag the owning light or scene (measured: a new c3 reached the light group only after an
+    unrelated change to the light)."""
+    self.id_data.update_tag()
+
+
 SATURATION_ITEMS = [(s.upper(), s.capitalize(), P.SATURATION_HELP[s], i) for i, s in enumerate(P.SATURATION)]
 
 
 def rna_float(p: P.Param):
     """A Float(Vector)Property described by a row of core.params."""
-    common = {"name": p.label, "description": p.description, "default": p.default, "min": p.min, "max": p.max}
+    common = {
+        "name": p.label,
+        "description": p.description,
+        "default": p.default,
+        "min": p.min,
+        "max": p.max,
+        "update": tag_owner,
+    }
     if p.size > 1:
         return bpy.props.FloatVectorProperty(size=p.size, subtype="COLOR", soft_max=1.0, **common)
     return bpy.props.FloatProperty(subtype=p.subtype, **common)
@@ -33,14 +48,16 @@ class SceneSettings(bpy.types.PropertyGroup):
         "ambient": rna_float(P.SCENE["ambient"]),
         **{
             f"use_{t}": bpy.props.BoolProperty(
-                name=t.capitalize(), description=P.TERM_HELP[t], default=getattr(Options, t)
+                name=t.capitalize(), description=P.TERM_HELP[t], default=getattr(Options, t), update=tag_owner
             )
             for t in P.TERMS
         },
         "saturation": bpy.props.EnumProperty(
-            name="Saturation", description="What happens above 1 (S11)", items=SATURATION_ITEMS
+            name="Saturation", description="What happens above 1 (S11)", items=SATURATION_ITEMS, update=tag_owner
         ),
-        "use_fog": bpy.props.BoolProperty(name="Depth Fog", description="Blend towards I_B with view depth (S8)"),
+        "use_fog": bpy.props.BoolProperty(
+            name="Depth Fog", description="Blend towards I_B with view depth (S8)", update=tag_owner
+        ),
         **{key: rna_float(P.SCENE[key]) for key in ("z_a", "z_b", "s_a", "s_b", "fog_color")},
     }
 

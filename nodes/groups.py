@@ -22,7 +22,7 @@ from ..core import params as P
 from . import drivers, formulas
 from .graph import ZERO, Graph, add_param_socket, add_socket, arrange, is_constant
 
-FORMAT = 3  # stored on every group; a file whose groups have another format gets them rebuilt
+FORMAT = 4  # stored on every group; a file whose groups have another format gets them rebuilt
 SHADER, GEOMETRY = "ShaderNodeTree", "GeometryNodeTree"
 LIGHTS = "IL Lights"
 LIGHT_GROUPS = {"point": "IL Point Light", "spot": "IL Spot Light", "directional": "IL Directional Light"}
@@ -123,7 +123,7 @@ def light_group(kind: str, tree_type: str = SHADER, shadowed: bool = False) -> b
         gin, gout = _io(tree)
         s = gin.outputs
         terms = {t: s[t.capitalize()] for t in ("diffuse", "specular", "attenuation")}
-        src = {key: s[SOURCE[key][0]] for key in SOURCES[kind]}
+        src = {key: drivers.unscaled(g, s[SOURCE[key][0]], SOURCE[key][1]) for key in SOURCES[kind]}
         visible = 1.0
         if shadowed:
             from . import osl  # only where OSL runs (addon/osl_render.py)
@@ -221,7 +221,7 @@ def _scene_values(g: Graph, tree, scene) -> dict:
         node = g.node("ShaderNodeValue", label)
         source = f"illumination_lab.{data_path}"
         drivers.drive_property(tree, node, node.outputs[0], "SCENE", scene, source, expression=expression)
-        return node.outputs[0]
+        return drivers.unscaled(g, node.outputs[0], "float")
 
     def color(key: str, data_path: str):
         combine = g.node("ShaderNodeCombineXYZ", key)
@@ -389,7 +389,11 @@ def mesh_shading_group(scene: bpy.types.Scene) -> bpy.types.NodeTree:
         add_socket(tree, "Geometry", "geometry", output=True, description="The mesh with il_* attributes")
         g = Graph(tree)
         gin, gout = _io(tree)
-        m = {key: gin.outputs[p.label] for key, p in P.MATERIAL.items()}
+        # The modifier's inputs are driven from the material's group node: scaled (nodes/drivers.py).
+        m = {
+            key: drivers.unscaled(g, gin.outputs[p.label], "color" if p.size > 1 else "float")
+            for key, p in P.MATERIAL.items()
+        }
         env = _scene_values(g, tree, scene)
         own = g.node("GeometryNodeObjectInfo", "Self", transform_space="ORIGINAL")
         g.feed(own.inputs["Object"], g.node("GeometryNodeSelfObject", "Self").outputs[0])

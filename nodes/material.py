@@ -74,7 +74,8 @@ def drive_from(mat: bpy.types.Material, source: bpy.types.Material) -> None:
         target = f'nodes["{MODEL_NODE}"].inputs["{p.label}"].default_value'
         for index in range(p.size) if p.size > 1 else (None,):
             path = f"node_tree.{target}" if index is None else f"node_tree.{target}[{index}]"
-            drivers.drive(mat.node_tree, target, index, [("MATERIAL", source, path)])
+            # Not scaled: these are the model group's own inputs (so coefficients in (0, 1e-4] read 0).
+            drivers.drive(mat.node_tree, target, index, [("MATERIAL", source, path)], scaled=False)
 
 
 def bind_mesh_shading(obj: bpy.types.Object, tree: bpy.types.NodeTree, mat: bpy.types.Material, camera) -> None:

@@ -6,6 +6,7 @@ normals; the run is derandomised so a failure reproduces.
 """
 
 import math
+import os
 
 import numpy as np
 from hypothesis import given, settings
@@ -87,7 +88,7 @@ fogs = st.builds(
 terms = st.fixed_dictionaries({t: st.booleans() for t in ("ambient", "diffuse", "specular", "attenuation")})
 
 
-@settings(max_examples=500, derandomize=True, deadline=None)
+@settings(max_examples=5000 if os.environ.get("STRESS") else 500, derandomize=True, deadline=None)
 @given(P=vec, N=vec, V=vec, Z=st.floats(0.0, 40.0), m=materials, lights=lights, ambient=colour, fog=fogs, t=terms)
 def test_numpy_model_equals_the_scalar_transcription(P, N, V, Z, m, lights, ambient, fog, t):
     options = Options(intrinsic=False, saturation="none", **t)

@@ -244,3 +244,33 @@ def test_editing_a_gouraud_material_re_evaluates_its_vertices(bpy):
     assert max_error(after.rgba, expected, after.rgba[..., 3] > 0) <= PASSES_BOUND
     centre = p["index"] == [o.name for o in after.scene.objects].index("Centre")
     assert after.rgba[..., 1][centre].max() < 0.75  # green came only from O_d's green channel and the highlight
+
+
+def test_every_light_and_scene_setting_edit_reaches_the_render(bpy):
+    """The add-on's own properties feed the groups through drivers: after each edit from Python, a render
+    in place matches the reference of the edited scene."""
+    render_nodes(presets.get("attenuation").scene((96, 48)))
+    scene = build.lab_scene()
+    light = bpy.data.objects["Light"].data.illumination_lab
+    settings = scene.illumination_lab
+    edits = [
+        lambda: setattr(light, "c3", 0.2),
+        lambda: setattr(light, "c1", 0.6),
+        lambda: setattr(settings, "ambient", (1.5, 0.3, 0.1)),  # past 1: the clamp shows
+        lambda: setattr(settings, "saturation", "NONE"),
+        lambda: setattr(settings, "use_fog", True),
+        lambda: setattr(settings, "z_a", 9.0),
+        lambda: setattr(settings, "use_diffuse", False),
+    ]
+    previous = render_nodes_in_place(bpy).rgba
+    for edit in edits:
+        edit()
+        after = render_nodes_in_place(bpy)
+        p = after.passes
+        expected = reference.shade_passes(
+            after.scene, p["Position"].astype(float), p["Normal"].astype(float), p["index"]
+        )
+        covered = after.rgba[..., 3] > 0
+        assert max_error(after.rgba, expected, covered) <= PASSES_BOUND
+        assert max_error(after.rgba, previous, covered) > 1e-3  # the edit changed the picture
+        previous = after.rgba

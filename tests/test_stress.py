@@ -14,6 +14,8 @@ import os
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from illumination_lab.addon import build, render
 from illumination_lab.addon.renderers import RENDERERS, render_nodes
@@ -21,6 +23,7 @@ from illumination_lab.core import model, presets, reference, whitted
 from illumination_lab.core.camera import view_vectors
 from illumination_lab.core.scene import Camera, Fog, Light, Material, Object, Options, Scene, SceneError
 from illumination_lab.nodes import groups
+from illumination_lab.nodes.drivers import SCALE
 from illumination_lab.nodes.graph import Graph
 
 STRESS = bool(os.environ.get("STRESS"))
@@ -45,6 +48,7 @@ def probe(bpy, kind: str, P, N, V, Kd, Ks, n, light: Light, terms=("diffuse", "s
     g = Graph(tree)
     node = g.group(groups.light_group(kind), "light")
     euler = Vector(light.direction).to_track_quat("-Z", "Y").to_euler("XYZ")
+    sources = {label for label, *_ in groups.SOURCE.values()}  # what drivers feed, scaled (nodes/drivers.py)
     values = {
         "P": P,
         "N": N,
@@ -69,6 +73,9 @@ def probe(bpy, kind: str, P, N, V, Kd, Ks, n, light: Light, terms=("diffuse", "s
         **{t.capitalize(): float(t in terms) for t in ("diffuse", "specular", "attenuation")},
     }
     for socket in node.inputs:
+        if socket.name in values and socket.name in sources:
+            value = values[socket.name]
+            values[socket.name] = tuple(SCALE * x for x in value) if isinstance(value, tuple) else SCALE * value
         if socket.name in values:
             g.feed(
                 socket,
@@ -232,7 +239,7 @@ def paths(bpy, desc: Scene, *, whitted_ok: bool = True) -> dict[str, np.ndarray]
     covered = live.rgba[..., 3] > 0
     n = max(m.n for m in desc.materials.values())
     assert (np.abs(live.rgba[..., :3] - on_passes[..., :3]) <= float32_bound(on_passes, n))[covered].all()
-    assert np.abs(live.rgba - constant.rgba).max() <= 1e-6 * max(1.0, float(np.abs(live.rgba).max()))
+    assert (np.abs(live.rgba[..., :3] - constant.rgba[..., :3]) <= float32_bound(on_passes, n))[covered].all()
     return out
 
 
@@ -389,3 +396,232 @@ def test_out_of_range_values_are_refused_at_the_door_and_clamped_by_the_sockets(
         node.inputs["Ambient k_a"].default_value == pytest.approx(1.0)
         or bpy.data.node_groups["IL Local Model"].interface.items_tree["Ambient k_a"].max_value == 1.0
     )
+
+
+# -- random scenes: nodes against numpy --------------------------------------------------------------
+
+unit = st.floats(0.0, 1.0)
+colour = st.tuples(unit, unit, unit)
+
+
+materials = st.builds(
+    Material,
+    ka=unit,
+    kd=unit,
+    ks=unit,
+    n=st.floats(0.0, 60.0),
+    Od=colour,
+    Os=colour,
+    ki=unit,
+    checker=st.sampled_from([0.0, 0.0, 0.7]),
+    Od2=colour,
+)
+lights = st.builds(
+    Light,
+    name=st.just("L"),
+    type=st.sampled_from(["point", "spot", "directional"]),
+    location=st.tuples(st.floats(-4, 4), st.floats(-6, -1), st.floats(-3, 4)),
+    direction=st.tuples(st.floats(-1, 1), st.floats(0.2, 1), st.floats(-1, 0.3)),
+    color=st.tuples(*[st.floats(0.0, 2.0)] * 3),
+    c1=st.floats(0.0, 2.0),
+    c2=st.floats(0.0, 1.0),
+    c3=st.floats(0.0, 0.5),
+    spot_angle=st.floats(0.05, 1.5),
+    spot_exponent=st.floats(0.0, 20.0),
+)
+fogs = st.builds(
+    lambda on, za, span, sa, sb, c: Fog(enabled=on, z_a=za, z_b=za + span, s_a=sa, s_b=sb, color=c),
+    st.booleans(),
+    st.floats(0.0, 12.0),
+    st.floats(0.0, 10.0),
+    unit,
+    unit,
+    colour,
+)
+options = st.builds(
+    Options,
+    intrinsic=st.booleans(),
+    ambient=st.booleans(),
+    diffuse=st.booleans(),
+    specular=st.booleans(),
+    attenuation=st.booleans(),
+    saturation=st.sampled_from(["clamp", "none"]),
+)
+
+
+@settings(
+    max_examples=300 if STRESS else 24,
+    derandomize=True,
+    deadline=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+)
+@given(
+    mats=st.lists(materials, min_size=1, max_size=3),
+    lit=st.lists(lights, max_size=3),
+    ambient=colour,
+    fog=fogs,
+    opts=options,
+    xs=st.lists(st.floats(-3.0, 3.0), min_size=1, max_size=3),
+)
+def test_random_scenes_render_alike_in_nodes_and_numpy(bpy, mats, lit, ambient, fog, opts, xs):
+    """Hypothesis draws materials, lights of every type, fog and switches; the live node groups and the
+    constant graphs match the numpy model on Blender's passes within float32's bound."""
+    lit = [Light(**{**li.__dict__, "name": f"L{i}"}) for i, li in enumerate(lit)]  # hypothesis may repeat one
+    desc = Scene(
+        camera=one_camera((32, 16)),
+        objects=[
+            Object(
+                name=f"S{i}",
+                material=f"m{i % len(mats)}",
+                center=(x, 0.5 * i, 0.3 * i),
+                radius=0.9,
+                segments=64,
+                rings=32,
+            )
+            for i, x in enumerate(xs)
+        ],
+        materials={f"m{i}": m for i, m in enumerate(mats)},
+        lights=lit,
+        ambient=ambient,
+        fog=fog,
+        options=opts,
+    )
+    paths(bpy, Scene.from_dict(desc.to_dict()), whitted_ok=False)  # through the gate, as every entry point
+
+
+# -- malformed scene files and interrupted renders ----------------------------------------------------
+
+json_values = st.recursive(
+    st.none() | st.booleans() | st.integers(-(10**400), 10**400) | st.floats(allow_nan=True) | st.text(max_size=8),
+    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=8), inner, max_size=4),
+    max_leaves=12,
+)
+
+
+def mutations(base: dict):
+    """A scene description with one value somewhere replaced, a key dropped or a key added."""
+
+    def paths(d, prefix=()):
+        items = d.items() if isinstance(d, dict) else enumerate(d) if isinstance(d, list) else ()
+        for k, v in items:
+            yield (*prefix, k)
+            yield from paths(v, (*prefix, k))
+
+    every = list(paths(base))
+    return st.tuples(st.sampled_from(every), st.sampled_from(["replace", "drop", "add"]), json_values)
+
+
+BASE = presets.get("shadows").scene((16, 8)).to_dict()
+
+
+@settings(max_examples=2000 if STRESS else 400, derandomize=True, deadline=None)
+@given(change=mutations(BASE))
+def test_malformed_scene_descriptions_raise_only_scene_errors(change):
+    """Whatever is wrong with a description, the gate answers with a SceneError naming what, never
+    another exception, and what it accepts renders without NaN in the reference."""
+    import copy
+
+    path, how, value = change
+    d = copy.deepcopy(BASE)
+    target = d
+    for key in path[:-1]:
+        target = target[key]
+    if how == "replace":
+        target[path[-1]] = value
+    elif how == "drop" and isinstance(target, dict):
+        del target[path[-1]]
+    elif isinstance(target, dict):
+        target[f"extra_{path[-1]}"] = value
+    try:
+        desc = Scene.from_dict(d)
+    except SceneError as err:
+        assert str(err) and len(str(err)) < 400
+        return
+    assert np.isfinite(reference.render(desc)).all()
+
+
+@pytest.mark.parametrize(
+    "content",
+    [
+        b"",
+        b'{"camera": {"matrix_world": [[1, 0',  # truncated
+        b'{"camera": 5}',  # wrong type
+        b'{"objects": [], "camera": {"matrix_world": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}, "shine": 1}',
+        b'{"camera": {"matrix_world": [[1e999,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}}',  # huge number
+        "\u00e9t\u00e9".encode("latin-1"),  # not UTF-8
+        b"[" * 100000,  # nested past the parser's recursion limit
+    ],
+    ids=["empty", "truncated", "wrong type", "extra key", "huge number", "not utf-8", "deep nesting"],
+)
+def test_render_refuses_bad_scene_files_with_one_line_and_writes_nothing(tmp_path, content):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    bad = tmp_path / "bad.json"
+    bad.write_bytes(content)
+    script = Path(__file__).resolve().parents[1] / "samples" / "render.py"
+    out = subprocess.run(
+        [sys.executable, str(script), "--scene", str(bad), "--renderer", "reference", "--out", str(tmp_path / "x.exr")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert out.returncode == 2, out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1 and "bad.json" in out.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.json"]
+
+
+def test_an_interrupted_render_leaves_the_previous_output_intact(tmp_path):
+    """Ctrl-C, then a kill, in the middle of a render: the EXR and JSON already there stay as they were,
+    nothing partial is left beside them, and the next run works."""
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    from illumination_lab.core import exr
+
+    script = Path(__file__).resolve().parents[1] / "samples" / "render.py"
+    out = tmp_path / "shot.exr"
+    base = [sys.executable, str(script), "--preset", "shadows", "--out", str(out)]
+    assert subprocess.run([*base, "--size", "64", "32"], capture_output=True, timeout=120).returncode == 0
+    before = (out.read_bytes(), out.with_suffix(".json").read_bytes())
+    slow = subprocess.Popen(
+        [*base, "--renderer", "cycles", "--spp", "4096", "--size", "512", "256"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    time.sleep(6.0)  # inside Cycles by now: bpy imported, the scene built
+    slow.send_signal(signal.SIGINT)
+    try:  # Cycles finishes its render call before Python sees Ctrl-C: then an impatient user kills it
+        slow.wait(timeout=5)
+    except subprocess.TimeoutExpired:
+        slow.kill()
+        slow.wait()
+    assert slow.returncode != 0
+    assert (out.read_bytes(), out.with_suffix(".json").read_bytes()) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["shot.exr", "shot.json"]
+    assert subprocess.run([*base, "--size", "32", "16"], capture_output=True, timeout=120).returncode == 0
+    assert exr.read(out).shape == (16, 32, 4)
+
+
+def test_an_exr_write_that_fails_half_way_leaves_no_file(tmp_path, monkeypatch):
+    """The final name only ever holds a complete file: a write killed mid-way removes its temporary."""
+    import OpenImageIO as oiio
+
+    from illumination_lab.core import exr
+
+    target = tmp_path / "image.exr"
+    exr.write(target, np.ones((4, 4, 4), np.float32))
+    original = target.read_bytes()
+
+    def interrupted(self, *args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(oiio.ImageOutput, "write_image", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        exr.write(target, np.zeros((4, 4, 4), np.float32))
+    assert target.read_bytes() == original
+    assert [p.name for p in tmp_path.iterdir()] == ["image.exr"]
