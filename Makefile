@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint bench package test-compat clean
+.PHONY: demo test lint stress bench package test-compat clean
 
 $(STAMP): requirements.txt
 	$(PYTHON) -m venv $(VENV)
@@ -17,6 +17,10 @@ demo: $(STAMP)
 
 test: $(STAMP) lint
 	$(PY) -m pytest
+
+# The stress suite at length: many more random scenes and models than `make test` draws (docs/conventions.md).
+stress: $(STAMP)
+	STRESS=1 $(PY) -m pytest -q tests/test_stress.py tests/test_model_properties.py
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
