@@ -17,6 +17,20 @@ def tag_owner(self, context) -> None:
     self.id_data.update_tag()
 
 
+# The bpy 4.2 module segfaults at interpreter exit once any property with a Python callback was
+# registered, even after unregistering (measured; the 5.0 and 5.3 modules do not). Module builds
+# before 5.0 go without the callback: there render.render_passes' tag_model() stands in for it.
+UPDATE = {"update": tag_owner} if bpy.app.binary_path or bpy.app.version >= (5, 0) else {}
+
+
+def tag_model(scene: bpy.types.Scene) -> None:
+    """Make the drivers re-read the scene's and its lights' settings before a render."""
+    scene.update_tag()
+    for obj in scene.objects:
+        if obj.type == "LIGHT":
+            obj.data.update_tag()
+
+
 SATURATION_ITEMS = [(s.upper(), s.capitalize(), P.SATURATION_HELP[s], i) for i, s in enumerate(P.SATURATION)]
 
 
@@ -28,7 +42,7 @@ def rna_float(p: P.Param):
         "default": p.default,
         "min": p.min,
         "max": p.max,
-        "update": tag_owner,
+        **UPDATE,
     }
     if p.size > 1:
         return bpy.props.FloatVectorProperty(size=p.size, subtype="COLOR", soft_max=1.0, **common)
@@ -48,15 +62,15 @@ class SceneSettings(bpy.types.PropertyGroup):
         "ambient": rna_float(P.SCENE["ambient"]),
         **{
             f"use_{t}": bpy.props.BoolProperty(
-                name=t.capitalize(), description=P.TERM_HELP[t], default=getattr(Options, t), update=tag_owner
+                name=t.capitalize(), description=P.TERM_HELP[t], default=getattr(Options, t), **UPDATE
             )
             for t in P.TERMS
         },
         "saturation": bpy.props.EnumProperty(
-            name="Saturation", description="What happens above 1 (S11)", items=SATURATION_ITEMS, update=tag_owner
+            name="Saturation", description="What happens above 1 (S11)", items=SATURATION_ITEMS, **UPDATE
         ),
         "use_fog": bpy.props.BoolProperty(
-            name="Depth Fog", description="Blend towards I_B with view depth (S8)", update=tag_owner
+            name="Depth Fog", description="Blend towards I_B with view depth (S8)", **UPDATE
         ),
         **{key: rna_float(P.SCENE[key]) for key in ("z_a", "z_b", "s_a", "s_b", "fog_color")},
     }

@@ -16,6 +16,7 @@ import bpy
 
 from ..core import exr, model
 from .describe import described_objects
+from .properties import tag_model
 
 PASSES = ("Combined", "Depth", "Position", "Normal", "IndexOB")
 
@@ -71,6 +72,7 @@ def render_passes(scene: bpy.types.Scene, objects=None, finish: bool = True) -> 
     """
     for k, obj in enumerate(described_objects(scene) if objects is None else objects, start=1):
         obj.pass_index = k
+    tag_model(scene)
     with tempfile.TemporaryDirectory(prefix="il-render-") as tmp:
         path = Path(tmp) / "passes.exr"
         scene.render.filepath = str(path)

@@ -18,3 +18,13 @@ def node_and_references(desc):
 
 def max_error(a: np.ndarray, b: np.ndarray, mask: np.ndarray) -> float:
     return float(np.abs(a[..., :3] - b[..., :3])[mask].max())
+
+
+PASSES_BOUND = 1e-5  # node arithmetic (float32) vs the same formulas in float64 on the same points
+
+
+def float32_bound(values: np.ndarray, n: float) -> np.ndarray:
+    """What float32 arithmetic allows against float64: 1e-5 absolute, growing with the value's size past
+    1, and with n, since (R.V)^n turns R.V's few-ulp rounding (about 5e-7) into n times that relative
+    error (docs/conventions.md, float precision)."""
+    return max(PASSES_BOUND, 5.0e-7 * (n + 10.0)) * np.maximum(1.0, np.abs(values[..., :3]))

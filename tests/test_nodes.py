@@ -8,9 +8,8 @@ from illumination_lab.addon.renderers import render_nodes
 from illumination_lab.core import presets, reference
 from illumination_lab.core.metrics import away_from_edges
 from illumination_lab.core.scene import Camera, Light, Material, Object, Options, Scene
-from support import max_error, node_and_references
+from support import PASSES_BOUND, float32_bound, max_error, node_and_references
 
-PASSES_BOUND = 1e-5  # node arithmetic (float32) vs the same formulas in float64 on the same points
 TESSELLATION_BOUND = 1.5e-3  # 256 x 128 segment spheres vs exact spheres, one pixel in from every edge
 SPHERE_PRESETS = [n for n, p in presets.PRESETS.items() if all(o.shape == "sphere" for o in p.scene((8, 8)).objects)]
 
@@ -20,7 +19,9 @@ def test_nodes_match_reference_on_blender_passes(bpy, name):
     result, on_passes, _, covered = node_and_references(presets.get(name).scene((256, 256)))
     assert covered.sum() > 3000
     assert np.isfinite(result.rgba).all() and np.isfinite(on_passes).all()
-    assert max_error(result.rgba, on_passes, covered) <= PASSES_BOUND
+    n = max((m.n for m in result.scene.materials.values() if m.ks > 0), default=0.0)
+    bound = float32_bound(on_passes, n)  # 2.5e-5 at n = 40: measured 7.9e-6 on bpy 5.0.1, 1.27e-5 on 5.3
+    assert (np.abs(result.rgba[..., :3] - on_passes[..., :3]) <= bound)[covered].all()
 
 
 @pytest.mark.parametrize("name", SPHERE_PRESETS)

@@ -25,9 +25,9 @@ from illumination_lab.core.scene import Camera, Fog, Light, Material, Object, Op
 from illumination_lab.nodes import groups
 from illumination_lab.nodes.drivers import SCALE
 from illumination_lab.nodes.graph import Graph
+from support import float32_bound
 
 STRESS = bool(os.environ.get("STRESS"))
-PASSES_BOUND = 1e-5
 
 
 # -- light-level probes ----------------------------------------------------------------------------
@@ -213,13 +213,6 @@ def test_pow_conventions_are_the_nodes(bpy):
 
 def one_camera(res=(48, 24)) -> Camera:
     return presets.front_camera(res)
-
-
-def float32_bound(values: np.ndarray, n: float) -> np.ndarray:
-    """What float32 arithmetic allows against float64: 1e-5 absolute, growing with the value's size past
-    1, and with n, since (R.V)^n turns R.V's few-ulp rounding (about 5e-7) into n times that relative
-    error (docs/conventions.md, float precision)."""
-    return max(PASSES_BOUND, 5.0e-7 * (n + 10.0)) * np.maximum(1.0, np.abs(values[..., :3]))
 
 
 def paths(bpy, desc: Scene, *, whitted_ok: bool = True) -> dict[str, np.ndarray]:
