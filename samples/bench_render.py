@@ -554,13 +554,16 @@ def plan_cycles(b: Bench, plan: SizePlan, name: str) -> None:
     kinds = ("derived", "defaults")
     for kind in kinds:
         run(kind, 1)  # warm-up of this series
-    if plan.tte:  # double the samples until each kind passes the smallest target, or spends its budget
+    if plan.tte:  # double the samples until each kind passes the smallest target, or the budget is spent
         searching, spp = list(kinds), 1
         while searching and spp <= b.config.max_spp:
-            for p in points([(k, False) for k in searching], spp):
+            done = points([(k, False) for k in searching], spp)
+            for p in done:
                 p["tte_series"] = True
-                if p["rmse"] < min(TARGETS) or 2.0 * p["wall_s"] > b.config.max_point_seconds:
+                if p["rmse"] < min(TARGETS):
                     searching.remove(p["settings"])
+            if any(2.0 * p["wall_s"] > b.config.max_point_seconds for p in done):
+                break  # in lockstep: both kinds end on the same points, timed in the same rounds
             spp *= 2
     else:
         for spp in plan.spp:
@@ -644,7 +647,7 @@ PLANS: dict[str, Callable[[Bench, SizePlan], None]] = {
 # --- time to error ----------------------------------------------------------------------------------
 
 
-def crossing(series: list[dict], target: float, key: str = "rmse") -> dict:
+def crossing(series: list[dict], target: float, key: str = "rmse", extrapolate: bool = True) -> dict:
     """Time and spp where the error first falls to `target`, interpolated in log-log between the two
     points around it. Where the search stopped above it (its budget spent), the error's line through
     the last two points in log-log gives the spp, and the time follows the same two points' affine fit
@@ -669,7 +672,7 @@ def crossing(series: list[dict], target: float, key: str = "rmse") -> dict:
         return {"reached": True, "extrapolated": False, "seconds": pts[0]["wall_s"], "spp": pts[0]["spp"],
                 "bracket": [pts[0]["spp"]] * 2}  # fmt: skip
     last = [pts[-1]["spp"]] if pts else []
-    if len(pts) >= 2 and 0.0 < pts[-1][key] < pts[-2][key]:
+    if extrapolate and len(pts) >= 2 and 0.0 < pts[-1][key] < pts[-2][key]:
         p0, p1 = pts[-2], pts[-1]
         spp = along(p0, p1)["spp"]
         per_spp = (p1["wall_s"] - p0["wall_s"]) / (p1["spp"] - p0["spp"])  # render time is affine in spp
@@ -678,7 +681,11 @@ def crossing(series: list[dict], target: float, key: str = "rmse") -> dict:
     return {"reached": False, "extrapolated": False, "seconds": None, "spp": None, "bracket": last}
 
 
-def time_to_error(points: list[dict]) -> list[dict]:
+def time_to_error(points: list[dict], converged: list[dict]) -> list[dict]:
+    """Per Cycles path and target: derived and defaults against their own converged images, and defaults
+    against the shipped (derived) one, which it can reach only while their converged images differ by
+    less than the target (that difference is a bias: no extrapolation there)."""
+    bias = {(c["path"], c["size"]): c["bias_rmse_vs_derived"] for c in converged if c["settings"] == "defaults"}
     rows = []
     for name in CYCLES_PATHS:
         for size in sorted({p["size"] for p in points if p["path"] == name and p.get("tte_series")}):
@@ -692,7 +699,8 @@ def time_to_error(points: list[dict]) -> list[dict]:
             }
             for target in TARGETS:
                 d, f = crossing(series["derived"], target), crossing(series["defaults"], target)
-                shipped = crossing(series["defaults"], target, "rmse_vs_shipped")
+                shipped = crossing(series["defaults"], target, "rmse_vs_shipped", extrapolate=False)
+                shipped["bias"] = bias.get((name, size))
                 both = d["seconds"] is not None and f["seconds"] is not None
                 rows.append(
                     {
@@ -881,7 +889,7 @@ def plot(points: list[dict], path: Path) -> None:
     shown = [p for p in points if p["path"] != "reference" and p["rmse"] > 0]
     curves = list(dict.fromkeys(p["curve"] for p in shown))
     colours = dict(zip(curves, plt.cm.tab20(np.linspace(0, 1, max(len(curves), 2))), strict=False))
-    fig, axes = plt.subplots(1, len(sizes), figsize=(7.5 * len(sizes), 6.5), squeeze=False)
+    fig, axes = plt.subplots(1, len(sizes), figsize=(6.5 * len(sizes) + 3.0, 6.5), squeeze=False)
     for ax, size in zip(axes[0], sizes, strict=True):
         for curve in curves:
             pts = sorted((p for p in shown if p["size"] == size and p["curve"] == curve), key=lambda p: p["wall_ratio"])
@@ -904,8 +912,11 @@ def plot(points: list[dict], path: Path) -> None:
         ax.set_xlabel("wall time / numpy reference time (same preset, size and run)")
         ax.set_ylabel("RMSE against the path's own reference")
         ax.grid(True, which="both", alpha=0.25)
-        ax.legend(fontsize=7, loc="lower left")
-    fig.tight_layout()
+    handles = {}
+    for ax in axes[0]:
+        handles.update(zip(*reversed(ax.get_legend_handles_labels()), strict=True))
+    fig.legend(list(handles.values()), list(handles), fontsize=8, loc="center right")
+    fig.tight_layout(rect=(0.0, 0.0, 0.83, 1.0))
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
@@ -979,16 +990,17 @@ def markdown(report: dict) -> str:
     lines += ["", "## Time to error (Cycles paths, derived settings against Cycles defaults)", ""]
     lines += [
         "Errors against a converged render of the same path and settings, its own noise removed in quadrature;"
-        " samples doubled until below the target, time interpolated in log-log.",
+        " samples doubled (both settings in the same rounds) until below 0.005 or a point would pass"
+        f" {report['config']['max_point_seconds']:.0f} s; time interpolated in log-log.",
         "",
         "| path | preset | size | RMSE target | derived: spp, time | defaults: spp, time | defaults / derived "
-        "| defaults against the shipped (derived) image |",
+        "| defaults against the derived converged image |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for r in report["time_to_error"]:
         lines.append(
             f"| {r['path']} | {r['preset']} | {r['size']} | {r['target_rmse']} | {tte_cell(r['derived'])} "
-            f"| {tte_cell(r['defaults'])} | {speedup_cell(r)} | {tte_cell(r['defaults_vs_shipped'])} |"
+            f"| {tte_cell(r['defaults'])} | {speedup_cell(r)} | {shipped_cell(r)} |"
         )
     lines += [
         "",
@@ -1054,6 +1066,13 @@ def tte_cell(c: dict) -> str:
     if c["extrapolated"]:
         return f"~{c['spp']:.0f} spp, ~{c['seconds']:.2f} s (extrapolated past {c['bracket'][-1]} spp)"
     return f"{c['spp']:.0f} spp, {c['seconds']:.2f} s"
+
+
+def shipped_cell(r: dict) -> str:
+    c, bias = r["defaults_vs_shipped"], r["defaults_vs_shipped"].get("bias")
+    if c["seconds"] is None and bias is not None and bias >= r["target_rmse"]:
+        return f"never: the converged images differ by {bias:.3g}"
+    return tte_cell(c)
 
 
 def speedup_cell(r: dict) -> str:
@@ -1149,7 +1168,7 @@ def parse(argv):
 
 def finish(report: dict, out: Path) -> None:
     """Derive the time-to-error rows and the target verdicts from the points; write every output."""
-    report["time_to_error"] = time_to_error(report["points"])
+    report["time_to_error"] = time_to_error(report["points"], report["converged"])
     report["targets"] = targets(report)
     out.mkdir(parents=True, exist_ok=True)
     (out / "bench.json").write_text(json.dumps(report, indent=1))
