@@ -181,11 +181,4 @@ class ILLUMINATION_LAB_OT_render_view(bpy.types.Operator):
 CLASSES = (ILLUMINATION_LAB_OT_render_view,)
 
 
-def register():
-    for cls in CLASSES:
-        bpy.utils.register_class(cls)
-
-
-def unregister():
-    for cls in reversed(CLASSES):
-        bpy.utils.unregister_class(cls)
+register, unregister = bpy.utils.register_classes_factory(CLASSES)

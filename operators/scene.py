@@ -53,11 +53,4 @@ class ILLUMINATION_LAB_OT_build_slide_scene(bpy.types.Operator):
 CLASSES = (ILLUMINATION_LAB_OT_build_slide_scene,)
 
 
-def register():
-    for cls in CLASSES:
-        bpy.utils.register_class(cls)
-
-
-def unregister():
-    for cls in reversed(CLASSES):
-        bpy.utils.unregister_class(cls)
+register, unregister = bpy.utils.register_classes_factory(CLASSES)
