@@ -14,6 +14,7 @@ error_vs_time.png and bench.md under --out. `--quick` is what CI runs: small ima
 from __future__ import annotations
 
 import argparse
+import atexit
 import csv
 import importlib.metadata
 import itertools
@@ -1192,6 +1193,7 @@ def main(argv) -> int:
 
     bpy.ops.wm.read_factory_settings(use_empty=True)
     pkg.register()
+    atexit.register(pkg.unregister)  # bpy 4.2 crashes at exit while an add-on's classes are registered
     if args.memory_child:
         print("MEMORY " + json.dumps(memory_child(args.memory_renders or 1, args.memory_size)), flush=True)
         return 0
