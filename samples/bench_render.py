@@ -167,6 +167,7 @@ class Profiler:
         ("Finished", "exr write"),
         ("Time:", "exr write"),
     )
+    STATUS = ("Fra:", "Mem:", "Remaining:", "Time:", "Peak:")
 
     def __init__(self, bpy):
         self.log: list[tuple[float, str]] = []
@@ -175,7 +176,11 @@ class Profiler:
         bpy.app.handlers.render_post.append(self._mark("post"))
 
     def _stats(self, stats, *_):
-        self.log.append((time.perf_counter(), stats.split(" | ", 1)[-1] if " | " in stats else stats))
+        # "Remaining: 00:00.10 | Mem: 18M | Sample 1/8": the message is what follows the status fields.
+        fields = stats.split(" | ")
+        while len(fields) > 1 and fields[0].startswith(self.STATUS):
+            fields.pop(0)
+        self.log.append((time.perf_counter(), " | ".join(fields)))
 
     def _mark(self, what):
         def handler(*_):
@@ -1003,6 +1008,7 @@ def markdown(report: dict) -> str:
             f"| {r['path']} | {r['preset']} | {r['size']} | {r['target_rmse']} | {tte_cell(r['derived'])} "
             f"| {tte_cell(r['defaults'])} | {speedup_cell(r)} | {shipped_cell(r)} |"
         )
+    lines += cycles_profile(report["points"])
     lines += [
         "",
         "## Converged references",
@@ -1059,6 +1065,42 @@ def markdown(report: dict) -> str:
             f"| {p['reference']} | {fmt(p.get('rmse_local'), '.2e')} |"
         )
     return "\n".join(lines) + "\n"
+
+
+def cycles_profile(points: list[dict]) -> list[str]:
+    """Where each Cycles path's time goes at the most samples both settings reached: the cost of a
+    sample, and the error at equal samples (the samples to a target scale as RMSE^2)."""
+    lines = [
+        "",
+        "Where the time goes at the most samples both settings reached (median per run, from Cycles' progress"
+        " messages; set-up is sync, scene update, shaders, kernels and BVH):",
+        "",
+        "| path | size | spp | settings | render | set-up | sampling | per sample | RMSE | defaults / derived:"
+        " time per sample, RMSE^2 at equal spp |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    setup = ("pre-sync", "sync", "scene update", "shaders", "kernels", "bvh")
+    series = {}
+    for p in points:
+        if p.get("tte_series") and not p.get("denoise"):
+            series.setdefault((p["path"], p["size"]), {}).setdefault(p["spp"], {})[p["settings"]] = p
+    for (path, size), by_spp in series.items():
+        both = [spp for spp, s in by_spp.items() if {"derived", "defaults"} <= s.keys()]
+        if not both:
+            continue
+        spp = max(both)
+        d, f = by_spp[spp]["derived"], by_spp[spp]["defaults"]
+        per = {k: p["phases"].get("sampling", 0.0) / spp for k, p in (("derived", d), ("defaults", f))}
+        for name, p in (("derived", d), ("defaults", f)):
+            ratios = ""
+            if name == "defaults" and per["derived"] > 0 and d["rmse"]:
+                ratios = f"{per['defaults'] / per['derived']:.2f}, {(f['rmse'] / d['rmse']) ** 2:.2f}"
+            lines.append(
+                f"| {path} | {size} | {spp} | {name} | {p['render_s']:.3f} s "
+                f"| {sum(p['phases'].get(k, 0.0) for k in setup):.3f} s | {p['phases'].get('sampling', 0.0):.3f} s "
+                f"| {1000 * per[name]:.1f} ms | {fmt(p['rmse'], '.2e')} | {ratios} |"
+            )
+    return lines
 
 
 def tte_cell(c: dict) -> str:

@@ -48,6 +48,26 @@ def test_pareto_front_keeps_only_points_nothing_beats_on_time_and_error():
     assert [p["k"] for p in bench_render.pareto(pts)] == [0, 1, 3]
 
 
+def test_profiler_charges_each_progress_message_to_its_phase():
+    # Cycles' own render_stats strings (bpy 5.0.1); a sample with a time estimate is still sampling.
+    messages = [
+        "<pre>",
+        "Mem: 0M | Synchronizing object | Ground",
+        "Mem: 1M | Updating Scene BVH | Building",
+        "Mem: 18M | Sample 0/8",
+        "Remaining: 00:00.10 | Mem: 18M | Sample 1/8",
+        "Mem: 18M | Sample 8/8",
+        "Mem: 18M | Finished",
+        "<post>",
+    ]
+    profiler = object.__new__(bench_render.Profiler)  # no handlers: the messages are fed by hand
+    profiler.log = []
+    for text in messages:
+        profiler._stats(text)
+    profiler.log = [(float(t), text) for t, (_, text) in enumerate(profiler.log)]  # one second each
+    assert profiler.phases() == {"pre-sync": 1.0, "sync": 1.0, "bvh": 1.0, "sampling": 3.0, "exr write": 1.0}
+
+
 def test_bad_arguments_exit_2_before_rendering(tmp_path):
     for args in (["--paths", "nodes,nope"], ["--runs", "0"]):
         done = subprocess.run(
