@@ -6,7 +6,9 @@ loses nothing, or what it may cost:
   needs k_d > 0, glossy needs k_s > 0 or k_r > 0, transmission needs k_t > 0): a path that would need
   such a bounce carries zero throughput, so cutting it is exact;
 - volume and transparent bounces 0: no material has a volume or transparency;
-- caustics only where a specular surface exists (k_r or k_t > 0): otherwise there is no caustic path;
+- caustics (a glossy or refractive bounce after a diffuse one) wherever a diffuse surface and a glossy
+  (or glass) one both exist, and no glossy blur or sample clamp (Cycles' defaults 1.0 and 10 bias
+  exactly those paths): measured on the shadows preset, caustics off darkened it by RMSE 1.1e-2;
 - the light tree only with 8 or more lights: with few lights plain power sampling is as good and the
   tree costs build time; no light threshold (Cycles' default 0.01 randomly drops dim light samples,
   which is noise the slides' point lights never need);
@@ -43,8 +45,11 @@ def derived_settings(desc: Scene, depth: int, spp: int) -> dict:
         "transmission_bounces": depth if transmission else 0,
         "volume_bounces": 0,
         "transparent_max_bounces": 0,
-        "caustics_reflective": any(m.kr > 0 for m in mats),
-        "caustics_refractive": transmission,
+        "caustics_reflective": diffuse and glossy,
+        "caustics_refractive": diffuse and transmission,
+        "blur_glossy": 0.0,
+        "sample_clamp_direct": 0.0,
+        "sample_clamp_indirect": 0.0,
         "use_light_tree": len(desc.lights) >= 8,
         "light_sampling_threshold": 0.0,
         "use_denoising": False,
@@ -66,6 +71,9 @@ def cycles_defaults(spp: int) -> dict:
         "transparent_max_bounces": 8,
         "caustics_reflective": True,
         "caustics_refractive": True,
+        "blur_glossy": 1.0,
+        "sample_clamp_direct": 0.0,
+        "sample_clamp_indirect": 10.0,
         "use_light_tree": True,
         "light_sampling_threshold": 0.01,
         "use_denoising": False,

@@ -79,7 +79,9 @@ def test_settings_are_derived_from_what_the_scene_holds():
     assert diffuse["transmission_bounces"] == 0 and not diffuse["caustics_refractive"]
     assert not diffuse["use_light_tree"] and not diffuse["use_denoising"]
     phong = cycles.derived_settings(presets.get("phong-n").scene(SIZE), depth=3, spp=16)
-    assert phong["glossy_bounces"] == 3 and not phong["caustics_reflective"]
+    assert phong["glossy_bounces"] == 3 and phong["caustics_reflective"]  # diffuse, then glossy: a caustic
+    assert not phong["caustics_refractive"] and phong["blur_glossy"] == phong["sample_clamp_indirect"] == 0.0
+    assert not diffuse["caustics_reflective"]
     many = presets.get("diffuse-ka").scene(SIZE)
     many.lights = many.lights * 8
     assert cycles.derived_settings(many, depth=4, spp=16)["use_light_tree"]
@@ -229,15 +231,24 @@ def test_eevee_refuses_a_scene_with_more_than_one_light(bpy):
         RENDERERS["eevee"].run(presets.get("multi-light").scene(SIZE))
 
 
-def test_derived_settings_match_cycles_defaults_within_the_noise(bpy):
-    """The shadows preset path traced with derived settings and with Cycles' defaults (same samples,
-    denoiser off): the two differ no more than two runs of the derived settings with other seeds do."""
+def test_derived_settings_lose_nothing_against_cycles_defaults(bpy):
+    """The shadows preset path traced with derived settings and with Cycles' defaults at the same depth,
+    less Cycles' two biased filters (glossy blur, indirect clamp): no more apart than two seeds of the
+    derived settings, and their means within 4 standard errors. Caustics off (the rule before the
+    benchmark measured it) drops the light the spheres' highlights reflect onto the ground: caught."""
     desc = presets.get("shadows").scene((96, 48))
     derived = cycles.derived_settings(desc, depth=4, spp=32)
+    assert derived["caustics_reflective"]  # diffuse and glossy surfaces: diffuse-then-glossy paths exist
     run = lambda settings: cycles.render_cycles(desc, settings=settings).rgba  # noqa: E731
     a, b = run(derived), run({**derived, "seed": 7})
-    c = run({**cycles.cycles_defaults(32), "seed": 3})
+    unfiltered = {"max_bounces": 4, "blur_glossy": 0.0, "sample_clamp_indirect": 0.0, "seed": 3}
+    c = run({**cycles.cycles_defaults(32), **unfiltered})
+    no_caustics = run({**derived, "caustics_reflective": False, "seed": 5})
+    covered = a[..., 3] > 0
     noise = metrics.errors(a, b)["rmse"]
     assert noise > 1e-4  # it is a Monte Carlo estimate: two seeds differ
+    standard_error = noise / np.sqrt(covered.sum())  # of the mean over the covered pixels
+    bias = lambda x: abs(float((x[..., :3] - a[..., :3]).mean(-1)[covered].mean()))  # noqa: E731
     assert metrics.errors(a, c)["rmse"] < 1.5 * noise
-    assert abs(float(a[..., :3].mean() - c[..., :3].mean())) < 0.5 * noise  # no bias between them
+    assert bias(c) < 4 * standard_error
+    assert bias(no_caustics) > 8 * standard_error
