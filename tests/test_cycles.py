@@ -232,17 +232,18 @@ def test_eevee_refuses_a_scene_with_more_than_one_light(bpy):
 
 
 def test_derived_settings_lose_nothing_against_cycles_defaults(bpy):
-    """The shadows preset path traced with derived settings and with Cycles' defaults at the same depth,
-    less Cycles' two biased filters (glossy blur, indirect clamp): no more apart than two seeds of the
-    derived settings, and their means within 4 standard errors. Caustics off (the rule before the
+    """The shadows preset path traced with derived settings and with Cycles' defaults at the same depth:
+    no more apart than two seeds of the derived settings; less the defaults' two biased filters (glossy
+    blur, indirect clamp), their means within 4 standard errors. Caustics off (the rule before the
     benchmark measured it) drops the light the spheres' highlights reflect onto the ground: caught."""
     desc = presets.get("shadows").scene((96, 48))
     derived = cycles.derived_settings(desc, depth=4, spp=32)
     assert derived["caustics_reflective"]  # diffuse and glossy surfaces: diffuse-then-glossy paths exist
     run = lambda settings: cycles.render_cycles(desc, settings=settings).rgba  # noqa: E731
     a, b = run(derived), run({**derived, "seed": 7})
-    unfiltered = {"max_bounces": 4, "blur_glossy": 0.0, "sample_clamp_indirect": 0.0, "seed": 3}
-    c = run({**cycles.cycles_defaults(32), **unfiltered})
+    defaults = {**cycles.cycles_defaults(32), "max_bounces": 4, "seed": 3}
+    c = run(defaults)
+    unfiltered = run({**defaults, "blur_glossy": 0.0, "sample_clamp_indirect": 0.0, "seed": 9})
     no_caustics = run({**derived, "caustics_reflective": False, "seed": 5})
     covered = a[..., 3] > 0
     noise = metrics.errors(a, b)["rmse"]
@@ -250,5 +251,6 @@ def test_derived_settings_lose_nothing_against_cycles_defaults(bpy):
     standard_error = noise / np.sqrt(covered.sum())  # of the mean over the covered pixels
     bias = lambda x: abs(float((x[..., :3] - a[..., :3]).mean(-1)[covered].mean()))  # noqa: E731
     assert metrics.errors(a, c)["rmse"] < 1.5 * noise
-    assert bias(c) < 4 * standard_error
+    assert metrics.errors(a, unfiltered)["rmse"] < 1.5 * noise
+    assert bias(unfiltered) < 4 * standard_error
     assert bias(no_caustics) > 8 * standard_error
