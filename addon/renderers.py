@@ -131,6 +131,13 @@ def render_projected(desc: Scene) -> Result:
     return Result(passes.pop("rgba"), describe.describe(scene), {"build": built, "render": seconds}, settings, passes)
 
 
+WHITTED_CYCLES = {  # what makes a Cycles path S18's, on top of any other settings
+    "diffuse_bounces": 0,  # S18 follows no diffuse inter-reflection
+    "caustics_reflective": False,  # a shadow ray goes straight to the light, never by a mirror or glass
+    "caustics_refractive": False,
+}
+
+
 def render_cycles_whitted(desc: Scene, depth: int = 1, spp: int = 64) -> Result:
     """S18's counterpart in Cycles: the term-matched lights and BSDFs, shadows, constant ambient, k_r a
     perfect mirror and k_t a perfect refraction at ior; only mirror and refraction rays bounce, at most
@@ -138,12 +145,7 @@ def render_cycles_whitted(desc: Scene, depth: int = 1, spp: int = 64) -> Result:
     from .cycles import derived_settings
     from .cycles import render_cycles as run
 
-    settings = {
-        **derived_settings(desc, depth - 1, spp),
-        "diffuse_bounces": 0,  # S18 follows no diffuse inter-reflection
-        "caustics_reflective": False,  # a shadow ray goes straight to the light, never by a mirror or glass
-        "caustics_refractive": False,
-    }
+    settings = {**derived_settings(desc, depth - 1, spp), **WHITTED_CYCLES}
     result = run(desc, spp=spp, depth=depth - 1, shadows=True, occluded=False, settings=settings)
     result.settings["whitted_depth"] = depth
     return result

@@ -1,11 +1,13 @@
 """Float OpenEXR in and out through OpenImageIO (no bpy). Rows are top-down, as OIIO stores them.
 
 Files are written under a temporary name beside the target and renamed into place, so an
-interrupted write never leaves a partial file under the final name.
+interrupted write never leaves a partial file under the final name. A render goes to disk as its EXR
+and a JSON record beside it (`write_render`), whichever entry point made it.
 """
 
 from __future__ import annotations
 
+import json
 import os
 from pathlib import Path
 
@@ -53,6 +55,24 @@ def write(
             raise OSError(f"cannot write {tmp}: {oiio.geterror()}")
 
     replace_atomically(Path(path), _write)
+
+
+def write_render(path: str | Path, rgba, scene: dict, renderer: str, seconds: dict, settings: dict, **labels) -> None:
+    """The render as float EXR and its JSON record beside it: the scene description first, so the
+    record is a valid `samples/render.py --scene` input, then `labels` (the preset), the renderer, its
+    settings and its times."""
+    path = Path(path)
+    write(path, rgba)
+    record = {
+        **scene,
+        **labels,
+        "renderer": renderer,
+        "render_seconds": seconds.get("render"),
+        "render": {**settings, "build_seconds": seconds.get("build")},
+        "image": path.name,
+    }
+    text = json.dumps(record, indent=1)
+    replace_atomically(path.with_suffix(".json"), lambda tmp: tmp.write_text(text))
 
 
 def _subimages(path: str | Path):

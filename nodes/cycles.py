@@ -28,7 +28,7 @@ import math
 import bpy
 
 from ..core.scene import Light, Material, Options
-from .formulas import checker
+from .formulas import attenuation, checker
 from .graph import ONE, ZERO, Graph, arrange, is_constant, unit
 
 POINT_FACTOR = 4.0 * math.pi**2  # undoes Cycles' 1/(4 pi) radiant intensity and the BSDF's 1/pi
@@ -139,8 +139,7 @@ def _light_gain(g: Graph, light: Light, options: Options):
     d = g.vec("DISTANCE", position, tuple(light.location), label="d")
     gain = g.mul(POINT_FACTOR, g.mul(d, d), label="4 pi² d²")
     if options.attenuation:
-        q = g.math("MULTIPLY_ADD", d, g.math("MULTIPLY_ADD", d, light.c3, light.c2), light.c1, label="q(d)")
-        gain = g.mul(gain, g.math("DIVIDE", 1.0, g.math("MAXIMUM", q, 1.0), label="f_at (S7)"))
+        gain = g.mul(gain, attenuation(g, d, light.c1, light.c2, light.c3))
     if light.type == "spot" and light.spot_exponent != 0.0:
         towards = g.vec("NORMALIZE", g.vec("SUBTRACT", position, tuple(light.location)), label="-L")
         cos_angle = g.vec("DOT_PRODUCT", towards, unit(light.direction), label="-L·D")
@@ -163,9 +162,7 @@ def light_tree(data: bpy.types.Light, light: Light, options: Options) -> None:
         strength = falloff.outputs["Constant"]
         if options.attenuation:
             d = g.node("ShaderNodeLightPath", "Light Path").outputs["Ray Length"]
-            q = g.math("MULTIPLY_ADD", d, g.math("MULTIPLY_ADD", d, light.c3, light.c2), light.c1, label="q(d)")
-            f_at = g.math("DIVIDE", 1.0, g.math("MAXIMUM", q, 1.0), label="f_at (S7)")
-            strength = g.mul(strength, f_at)
+            strength = g.mul(strength, attenuation(g, d, light.c1, light.c2, light.c3))
         if light.type == "spot" and light.spot_exponent != 0.0:
             incoming = g.node("ShaderNodeNewGeometry", "Geometry").outputs["Incoming"]
             axis = unit(light.direction)  # in a light's shader, Incoming points from the light to the point

@@ -5,6 +5,7 @@ from mathutils import Vector
 
 from ..addon.describe import described_objects
 from ..addon.properties import ATTRIBUTE
+from .render import has_camera_and_slides
 
 
 def depth_range(camera: bpy.types.Object, objects) -> tuple[float, float]:
@@ -29,13 +30,7 @@ class ILLUMINATION_LAB_OT_fog_from_view(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        if context.scene.camera is None:
-            cls.poll_message_set("The scene has no camera")
-            return False
-        if not described_objects(context.scene):
-            cls.poll_message_set("The scene has no objects with a slide material")
-            return False
-        return True
+        return has_camera_and_slides(cls, context)
 
     def execute(self, context):
         scene = context.scene

@@ -9,7 +9,6 @@ renderer gets the scene's description, read back and validated, exactly as the c
 from __future__ import annotations
 
 import contextlib
-import json
 import time
 from pathlib import Path
 
@@ -92,16 +91,7 @@ def write_render(folder: Path, stem: str, name: str, result: Result) -> Path:
     """The render as float EXR with its JSON record beside it (a valid `samples/render.py --scene` input)."""
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / f"{stem}-{name}.exr"
-    exr.write(path, result.rgba)
-    record = {
-        **result.scene.to_dict(),
-        "renderer": name,
-        "render_seconds": result.seconds["render"],
-        "render": {**result.settings, "build_seconds": result.seconds["build"]},
-        "image": path.name,
-    }
-    text = json.dumps(record, indent=1)
-    exr.replace_atomically(path.with_suffix(".json"), lambda tmp: tmp.write_text(text))
+    exr.write_render(path, result.rgba, result.scene.to_dict(), name, result.seconds, result.settings)
     return path
 
 
@@ -128,8 +118,8 @@ def show_image(context, image: bpy.types.Image) -> bpy.types.Area | None:
     return area
 
 
-def can_render(cls, context) -> bool:
-    """Poll shared by the render and sheet operators: a camera and at least one slide object."""
+def has_camera_and_slides(cls, context) -> bool:
+    """Poll shared by the render, sheet and fog operators: a camera and at least one slide object."""
     if context.scene.camera is None:
         cls.poll_message_set("The scene has no camera")
         return False
@@ -150,7 +140,7 @@ class ILLUMINATION_LAB_OT_render_view(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return can_render(cls, context)
+        return has_camera_and_slides(cls, context)
 
     @classmethod
     def description(cls, context, properties):

@@ -17,7 +17,7 @@ from ..addon.cells import one_line
 from ..addon.renderers import RENDERERS
 from ..core import metrics, sheet
 from ..core.scene import SceneError
-from .render import can_render, description, load_image, render_view, show_image, write_render
+from .render import description, has_camera_and_slides, load_image, render_view, show_image, write_render
 
 SHEET_FOLDER = "sheets"
 
@@ -55,7 +55,7 @@ class ILLUMINATION_LAB_OT_build_sheet(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return can_render(cls, context)
+        return has_camera_and_slides(cls, context)
 
     def execute(self, context):
         scene = context.scene

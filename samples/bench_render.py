@@ -37,6 +37,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import lab
 
+lab.load()
+from illumination_lab.addon.renderers import WHITTED_CYCLES  # noqa: E402  (importing it needs no bpy)
+
 TARGETS = (0.01, 0.005)  # RMSE levels of the time-to-error study
 PATH_ORDER = (  # every registered renderer has a plan below (tests/test_bench.py checks it)
     "reference",
@@ -499,7 +502,7 @@ CYCLES_PATHS = {
         WHITTED_DEPTH - 1,
         True,
         False,
-        {"diffuse_bounces": 0, "caustics_reflective": False, "caustics_refractive": False},
+        WHITTED_CYCLES,
         options=lambda spp: {"spp": spp, "depth": WHITTED_DEPTH},
     ),
 }

@@ -109,17 +109,8 @@ def main(argv: list[str]) -> int:
 
     options = {k: getattr(args, k) for k in RENDER_OPTIONS if getattr(args, k) is not None}
     result = renderer.run(desc, **options)
-    record = {
-        **result.scene.to_dict(),
-        "preset": args.preset,
-        "renderer": args.renderer,
-        "render_seconds": result.seconds["render"],
-        "render": {**result.settings, "build_seconds": result.seconds["build"]},
-        "image": args.out.name,
-    }
-    exr.write(args.out, result.rgba)
-    json_path = args.out.with_suffix(".json")
-    exr.replace_atomically(json_path, lambda tmp: tmp.write_text(json.dumps(record, indent=1)))
+    scene = result.scene.to_dict()
+    exr.write_render(args.out, result.rgba, scene, args.renderer, result.seconds, result.settings, preset=args.preset)
     print(f"{args.renderer} {args.preset or args.scene}: {result.seconds['render']:.3f} s -> {args.out} (+ .json)")
     return 0
 

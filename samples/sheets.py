@@ -18,7 +18,6 @@ from __future__ import annotations
 import argparse
 import datetime
 import functools
-import json
 import os
 import shlex
 import sys
@@ -131,17 +130,8 @@ def export_render(folder: Path, row, column, outcome) -> str:
     """The render as float EXR beside its JSON scene record (a valid render.py --scene input)."""
     name = "-".join([row.id, column.renderer, *(f"{k}{v}" for k, v in column.options)])
     path = folder / f"{name}.exr"
-    exr.write(path, outcome.rgba)
-    record = {
-        **outcome.scene,
-        "preset": row.preset,
-        "renderer": column.renderer,
-        "render_seconds": outcome.seconds.get("render"),
-        "render": {**outcome.settings, **dict(column.options), "build_seconds": outcome.seconds.get("build")},
-        "image": path.name,
-    }
-    text = json.dumps(record, indent=1)
-    exr.replace_atomically(path.with_suffix(".json"), lambda tmp: tmp.write_text(text))
+    settings = {**outcome.settings, **dict(column.options)}
+    exr.write_render(path, outcome.rgba, outcome.scene, column.renderer, outcome.seconds, settings, preset=row.preset)
     return f"renders/{path.name}"
 
 
