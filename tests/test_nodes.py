@@ -20,7 +20,9 @@ def test_nodes_match_reference_on_blender_passes(bpy, name):
     assert covered.sum() > 3000
     assert np.isfinite(result.rgba).all() and np.isfinite(on_passes).all()
     n = max((m.n for m in result.scene.materials.values() if m.ks > 0), default=0.0)
-    bound = float32_bound(on_passes, n)  # 2.5e-5 at n = 40: measured 7.9e-6 on bpy 5.0.1, 1.27e-5 on 5.3
+    # Issue 2's 1e-5 holds on the pinned bpy 5.0.1 (worst 7.9e-6, at n = 40). Other builds round
+    # (R.V)^n differently (bpy 5.3: 1.27e-5): there the float32 bound (2.5e-5 at n = 40) applies.
+    bound = PASSES_BOUND if bpy.app.version[:2] == (5, 0) else float32_bound(on_passes, n)
     assert (np.abs(result.rgba[..., :3] - on_passes[..., :3]) <= bound)[covered].all()
 
 
