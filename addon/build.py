@@ -17,7 +17,7 @@ from mathutils import Matrix
 from ..core import parameters, proxy
 from ..core.reflection import TERMS
 from ..core.scene import Scene
-from ..nodes import bsdf, constant, groups
+from ..nodes import bsdf, constant, groups, primitive
 from ..nodes.material import bind_mesh_shading, drive_from, illumination_node, make_material, models_of, read_material
 from . import blender_mesh
 from .properties import ATTRIBUTE
@@ -43,10 +43,13 @@ class Graphs(StrEnum):
 
 
 class Spheres(StrEnum):
-    """How the node path shows an object of shape "sphere"."""
+    """How a build shows an object of shape "sphere"."""
 
-    ANALYTIC = "analytic"  # the exact sphere, intersected in the shader on a coarse proxy mesh (nodes/sphere.py)
-    TESSELLATED = "tessellated"  # the object's segments x rings mesh, as the ray-traced paths need
+    # The exact sphere: node materials intersect it in the shader on a coarse proxy mesh (nodes/sphere.py);
+    # Cycles' BSDF materials make it Cycles' own sphere primitive (nodes/primitive.py) where no ray can
+    # start inside it, keeping the mesh elsewhere
+    ANALYTIC = "analytic"
+    TESSELLATED = "tessellated"  # the object's segments x rings mesh
 
 
 class Shadows(StrEnum):
@@ -66,17 +69,17 @@ class BuildSpec:
     shadows: Shadows = Shadows.NONE  # node materials only
     occluded_ambient: bool = False  # BSDF materials only: the ambient term times ambient occlusion
     light_trees: bool = True  # BSDF materials: Cycles light node trees; off (EEVEE) folds the first light in
-    # None: analytic for node materials without shadows; tessellated for the paths that trace rays against
-    # the geometry (shadow rays, bounces) or project it (S16a)
+    # None: analytic for node materials without shadows and for Cycles' BSDF materials; tessellated for the
+    # node path's shadow rays and projections (S16a) and for EEVEE, which has no exact sphere
     spheres: Spheres | None = None
 
     def __post_init__(self):
         nodes = self.materials == Materials.NODES
-        exact = nodes and self.shadows == Shadows.NONE
+        exact = self.shadows == Shadows.NONE if nodes else self.light_trees
         if self.spheres is None:
             object.__setattr__(self, "spheres", Spheres.ANALYTIC if exact else Spheres.TESSELLATED)
         elif self.spheres == Spheres.ANALYTIC and not exact:
-            raise ValueError("analytic spheres apply to node materials without shadows")
+            raise ValueError("analytic spheres apply to node materials without shadows and to Cycles' BSDFs")
         if not nodes and (self.graphs != Graphs.LIVE or self.shadows != Shadows.NONE):
             raise ValueError("graphs and shadows apply to node materials only")
         if nodes and (self.occluded_ambient or not self.light_trees):
@@ -177,6 +180,7 @@ def remove_collection(coll: bpy.types.Collection) -> None:
     """Delete a built collection with its objects and whatever data only they used."""
     data = {o.data for o in coll.objects if o.data is not None}
     data |= {s.material for o in coll.objects for s in o.material_slots if s.material is not None}
+    data |= {m.node_group for o in coll.objects for m in o.modifiers if m.type == "NODES" and m.node_group}
     for obj in list(coll.objects):
         bpy.data.objects.remove(obj)
     for block in data:
@@ -225,12 +229,18 @@ def _build_into(desc: Scene, scene, coll, created, spec: BuildSpec) -> None:
             materials[key] = bsdf.bsdf_material(key, m, desc.ambient, desc.options, spec.occluded_ambient, compensate)
             created.append((materials[key], key))
     meshes = {}
+    points = primitive_objects(desc, spec)
     for index, ob in enumerate(desc.objects, start=1):
         shape = ("plane", ob.size) if ob.shape == "plane" else ("sphere", ob.segments, ob.rings, ob.radius)
         if ob.material in exact:
             shape = ("proxy", ob.radius)
+        if points[index - 1]:
+            shape = ("point",)
         if shape not in meshes:
-            if ob.shape == "plane":
+            if shape[0] == "point":
+                name = "IL Sphere Point"
+                meshes[shape] = bpy.data.meshes.new(name)  # no vertices: its modifier makes the point
+            elif ob.shape == "plane":
                 name = f"IL Plane {ob.size:g}"
                 meshes[shape] = blender_mesh.plane_mesh(name, ob.size)
             elif shape[0] == "proxy":
@@ -250,6 +260,9 @@ def _build_into(desc: Scene, scene, coll, created, spec: BuildSpec) -> None:
         slot.material = own.get(ob.name) or materials[ob.material]
         if ob.shape == "mesh" and spec.materials == Materials.NODES:
             bind_mesh_shading(obj, mesh_shading[ob.material], materials[ob.material], scene.camera)
+        if points[index - 1]:
+            tree = primitive.sphere_primitive(obj, ob.radius, slot.material)
+            created.append((tree, tree.name))
         tag = getattr(obj, ATTRIBUTE)
         tag.shape, tag.radius, tag.segments, tag.rings, tag.size = (
             ob.shape.upper(),
@@ -275,9 +288,18 @@ def _build_into(desc: Scene, scene, coll, created, spec: BuildSpec) -> None:
 
 
 def exact_materials(desc: Scene, spec: BuildSpec) -> set[str]:
-    """The materials whose objects the build shows as exact spheres: analytic mode, and every object of
-    the material a sphere that core/proxy.py clears (the others keep their tessellated mesh)."""
-    return proxy.exact_materials(desc) if spec.spheres == Spheres.ANALYTIC else set()
+    """The materials whose objects the build shows as exact spheres in the shader: analytic mode with node
+    materials, and every object of the material a sphere that core/proxy.py clears (the others keep their
+    tessellated mesh)."""
+    exact = spec.spheres == Spheres.ANALYTIC and spec.materials == Materials.NODES
+    return proxy.exact_materials(desc) if exact else set()
+
+
+def primitive_objects(desc: Scene, spec: BuildSpec) -> list[bool]:
+    """Per object, whether the build makes it Cycles' sphere primitive: analytic mode with BSDF materials,
+    and a sphere core/proxy.py clears for it (the others keep their tessellated mesh)."""
+    exact = spec.spheres == Spheres.ANALYTIC and spec.materials == Materials.BSDF
+    return proxy.primitive_objects(desc) if exact else [False] * len(desc.objects)
 
 
 def _node_materials(

@@ -1,4 +1,5 @@
-"""The coarse mesh that carries an exact sphere in the node path, and where it can (no bpy).
+"""The coarse mesh that carries an exact sphere in the node path, and where it can; where Cycles' own
+sphere primitive can stand for a sphere in the ray-traced paths (no bpy).
 
 In analytic mode (docs/conventions.md, "Exact spheres") a sphere object is a coarse UV sphere whose
 faces all lie outside the sphere; its material intersects the camera ray with the exact sphere and is
@@ -126,6 +127,22 @@ def exact_objects(desc: Scene) -> list[bool]:
                 clear &= np.linalg.norm(centre - np.asarray(other.center, float)) >= reach + other.radius
         out.append(bool(clear))
     return out
+
+
+def primitive_objects(desc: Scene) -> list[bool]:
+    """Per object, whether the ray-traced paths may show it as Cycles' sphere primitive (nodes/primitive.py),
+    which rays meet only from outside: it is a sphere no ray can start inside. Not glass (k_t > 0: its
+    refracted rays run inside), and all of it lies beyond the clip start in view depth (so no camera ray
+    starts inside it, or sees its inside through the clip, as it does a mesh's). Every other ray starts on
+    a surface a ray from the camera reached, so outside every opaque sphere: a point inside one is hidden
+    behind its surface."""
+    eye, _, forward = frame(desc.camera)
+    return [
+        ob.shape == "sphere"
+        and desc.materials[ob.material].kt == 0.0
+        and float((np.asarray(ob.center, float) - eye) @ forward) - ob.radius > desc.camera.clip_start
+        for ob in desc.objects
+    ]
 
 
 def _plane_inside(plane, centre: np.ndarray, reach: float) -> bool:

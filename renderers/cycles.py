@@ -19,7 +19,7 @@ import bpy
 import numpy as np
 
 from ..addon import build
-from ..addon.build import BuildSpec, Materials
+from ..addon.build import BuildSpec, Materials, Spheres
 from ..core import illumination, metrics
 from ..core.scene import Scene
 from . import cycles_settings
@@ -165,15 +165,18 @@ def render_cycles(
     settings: dict | None = None,
     rmse: float | None = None,
     defines: dict | None = None,
+    spheres: str = Spheres.ANALYTIC,
 ):
     """Render `desc` with term-matched materials; returns a renderers.Result. With `settings` (a whole
     settings dict) or `spp`, one render of exactly that; else stopped by noise at RMSE `rmse` (default
     cycles_settings.TARGET_RMSE). `defines`: settings on top of the derived ones that make the path what
-    it is (WHITTED_CYCLES)."""
+    it is (WHITTED_CYCLES). `spheres`: analytic (Cycles' own sphere primitive wherever no ray can start
+    inside the sphere, nodes/primitive.py) or tessellated (every sphere its segments x rings mesh)."""
     refuse(conflict([k for k, v in (("spp", spp), ("rmse", rmse)) if v is not None]))
     start = time.perf_counter()
     scene = build.scratch_scene()
-    coll = build.build_scene(desc, scene, BuildSpec(materials=Materials.BSDF, occluded_ambient=occluded))
+    spec = BuildSpec(materials=Materials.BSDF, occluded_ambient=occluded, spheres=Spheres(spheres))
+    coll = build.build_scene(desc, scene, spec)
     objects = [o for o in coll.objects if o.type == "MESH"]
     objects.sort(key=lambda o: o.pass_index)  # the builder numbered them in description order
     for obj in coll.objects:
@@ -193,28 +196,43 @@ def render_cycles(
         "shadows": shadows,
         "ambient": "occluded" if occluded else "constant",
         "filter_width": scene.cycles.filter_width,
+        "spheres": spec.spheres.value,
+        "sphere_primitives": [
+            ob.name for ob, p in zip(desc.objects, build.primitive_objects(desc, spec), strict=True) if p
+        ],
         "blender": bpy.app.version_string,
         **chosen,
     }
     return Result(rgba, desc, {"build": built, "render": seconds}, record, passes)
 
 
-def path_traced(desc: Scene, spp: int | None = None, depth: int = 4, rmse: float | None = None) -> Result:
+def path_traced(
+    desc: Scene, spp: int | None = None, depth: int = 4, rmse: float | None = None, spheres: str = Spheres.ANALYTIC
+) -> Result:
     """Path traced: term-matched lights and BSDFs, shadows, `depth` bounces, occluded ambient."""
-    return render_cycles(desc, spp=spp, depth=depth, shadows=True, occluded=True, rmse=rmse)
+    return render_cycles(desc, spp=spp, depth=depth, shadows=True, occluded=True, rmse=rmse, spheres=spheres)
 
 
-def matched(desc: Scene, spp: int | None = None, rmse: float | None = None) -> Result:
+def matched(desc: Scene, spp: int | None = None, rmse: float | None = None, spheres: str = Spheres.ANALYTIC) -> Result:
     """The local model's own terms in Cycles: direct light only, no shadows, constant ambient."""
-    return render_cycles(desc, spp=spp, depth=0, shadows=False, occluded=False, rmse=rmse)
+    return render_cycles(desc, spp=spp, depth=0, shadows=False, occluded=False, rmse=rmse, spheres=spheres)
 
 
-def whitted(desc: Scene, depth: int = 1, spp: int | None = None, rmse: float | None = None) -> Result:
+def whitted(
+    desc: Scene, depth: int = 1, spp: int | None = None, rmse: float | None = None, spheres: str = Spheres.ANALYTIC
+) -> Result:
     """S18's counterpart in Cycles: the term-matched lights and BSDFs, shadows, constant ambient, k_r a
     perfect mirror and k_t a perfect refraction at ior; only mirror and refraction rays bounce, at most
     depth - 1 times, since Whitted's depth counts the primary level (docs/whitted.md)."""
     result = render_cycles(
-        desc, spp=spp, depth=depth - 1, shadows=True, occluded=False, rmse=rmse, defines=WHITTED_CYCLES
+        desc,
+        spp=spp,
+        depth=depth - 1,
+        shadows=True,
+        occluded=False,
+        rmse=rmse,
+        defines=WHITTED_CYCLES,
+        spheres=spheres,
     )
     result.settings["whitted_depth"] = depth
     return result

@@ -53,7 +53,8 @@ OPTIONS = {
         ("constant", "live"),
     ),
     "spheres": Option(
-        "sphere objects: analytic (exact, intersected in the shader) or tessellated (their segments x rings mesh)",
+        "sphere objects: analytic (exact: the node path intersects them in the shader, the Cycles paths make them"
+        " Cycles' sphere primitive where no ray starts inside) or tessellated (their segments x rings mesh)",
         str,
         ("analytic", "tessellated"),
     ),
@@ -149,14 +150,14 @@ RENDERERS: dict[str, Renderer] = {
             "Cycles path tracing: term-matched, shadows, bounces",
             lazy("cycles", "path_traced"),
             True,
-            ("spp", "depth", "rmse"),
+            ("spp", "depth", "rmse", "spheres"),
         ),
         Renderer(
             "cycles-matched",
             "Cycles direct light, no shadows: the local terms",
             lazy("cycles", "matched"),
             True,
-            ("spp", "rmse"),
+            ("spp", "rmse", "spheres"),
         ),
         Renderer(
             "cycles-local-shadow",
@@ -169,7 +170,7 @@ RENDERERS: dict[str, Renderer] = {
             "Cycles as S18's counterpart: perfect mirror and glass, depth - 1 bounces",
             lazy("cycles", "whitted"),
             True,
-            ("depth", "spp", "rmse"),
+            ("depth", "spp", "rmse", "spheres"),
         ),
         Renderer(
             "eevee",

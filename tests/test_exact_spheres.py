@@ -228,12 +228,14 @@ def test_the_tessellated_option_keeps_the_mesh_and_its_results(bpy, name):
     assert 1e-5 < error <= TESSELLATION_BOUND  # tessellation error, which analytic mode removes
 
 
-def test_analytic_mode_applies_to_node_materials_without_shadows_only(bpy):
+def test_analytic_mode_applies_to_node_materials_without_shadows_and_cycles_bsdfs_only(bpy):
     assert build.BuildSpec().spheres == build.Spheres.ANALYTIC
-    assert build.BuildSpec(materials=build.Materials.BSDF).spheres == build.Spheres.TESSELLATED
+    assert build.BuildSpec(materials=build.Materials.BSDF).spheres == build.Spheres.ANALYTIC  # Cycles' primitive
+    assert build.BuildSpec(materials=build.Materials.BSDF, light_trees=False).spheres == build.Spheres.TESSELLATED
     assert build.BuildSpec(shadows=build.Shadows.PROJECTED).spheres == build.Spheres.TESSELLATED
-    with pytest.raises(ValueError, match="analytic spheres apply to node materials without shadows"):
-        build.BuildSpec(shadows=build.Shadows.RAYS, spheres=build.Spheres.ANALYTIC)
+    for spec in ({"shadows": build.Shadows.RAYS}, {"materials": build.Materials.BSDF, "light_trees": False}):
+        with pytest.raises(ValueError, match="analytic spheres apply to node materials without shadows"):
+            build.BuildSpec(**spec, spheres=build.Spheres.ANALYTIC)
 
 
 def test_the_command_line_takes_the_spheres_option(tmp_path):
@@ -249,3 +251,112 @@ def test_the_command_line_takes_the_spheres_option(tmp_path):
     assert done.returncode == 2 and done.stderr.strip().splitlines() == [
         "render.py: error: --spheres: 'flat' is not one of ['analytic', 'tessellated']"
     ]
+
+
+# Cycles' sphere primitive (nodes/primitive.py): the ray-traced paths' exact spheres.
+
+# Cycles' one sample a pixel lies within half its narrowest box filter (0.01 px) of the pixel centre.
+SAMPLE_OFFSET = 0.005
+UNIT = 2.0**-24  # float32's unit roundoff
+
+
+def primitive_surface_bound(desc: Scene, ob) -> float:
+    """How far a point Cycles' float32 intersection writes may lie off the exact sphere: the hit o + t d is
+    formed from the camera at o (t <= |o - C| + r), d a float32 unit vector (1 u relative, times t), t from a
+    float32 quadratic (4 u of t), the sum and the pass's float32 store (1 u of |P| each, |P| <= |C| + r), and
+    the check's |P - C| in float64; 8 u of (t + |P|) covers them with margin."""
+    eye = np.asarray(desc.camera.matrix_world, float)[:3, 3]
+    reach = np.linalg.norm(eye - ob.center) + ob.radius
+    return 8.0 * UNIT * (reach + np.linalg.norm(ob.center) + ob.radius)
+
+
+def check_primitives(result) -> None:
+    """Every pixel Cycles shows on a sphere primitive is the exact sphere's point, on a ray through the
+    pixel's centre: on the surface and with the radial normal to the float32 bound above, and projecting
+    to within SAMPLE_OFFSET px of the centre. Coverage is the analytic coverage wherever the centre lies
+    farther than twice SAMPLE_OFFSET from a sphere's outline."""
+    desc = result.scene
+    shown = np.where(result.rgba[..., 3] > 0, result.passes["index"], -1)
+    a, b, pitch = proxy.pixel_centres(desc.camera)
+    rims = np.zeros(shown.shape, bool)
+    checked = 0
+    for k, ob in enumerate(desc.objects):
+        if ob.shape != "sphere":
+            continue
+        c = proxy.camera_point(desc.camera, ob.center)
+        q = np.concatenate([a * pitch, b * pitch, np.ones_like(a)], axis=-1)
+        along = q @ c / np.linalg.norm(q, axis=-1)
+        miss = np.sqrt(np.maximum(c @ c - along**2, 0.0)) - ob.radius  # the centre ray's distance outside the rim
+        rims |= np.abs(miss) <= 2.0 * SAMPLE_OFFSET * along * pitch
+        if ob.name not in result.settings["sphere_primitives"]:
+            continue
+        on = shown == k
+        P = result.passes["Position"][on].astype(float)
+        N = result.passes["Normal"][on].astype(float)
+        bound = primitive_surface_bound(desc, ob)
+        assert np.abs(np.linalg.norm(P - ob.center, axis=-1) - ob.radius).max() <= bound, ob.name
+        assert np.linalg.norm(N - (P - ob.center) / ob.radius, axis=-1).max() <= bound / ob.radius + 4 * UNIT
+        seen = np.stack([proxy.camera_point(desc.camera, p) for p in P])
+        off_x = np.abs(seen[:, 0] / (seen[:, 2] * pitch) - a[on][:, 0])
+        off_y = np.abs(seen[:, 1] / (seen[:, 2] * pitch) - b[on][:, 0])
+        assert max(off_x.max(), off_y.max()) <= SAMPLE_OFFSET, ob.name
+        checked += int(on.sum())
+    assert checked > 0
+    differ = (shown != reference.geometry(desc)["index"]) & ~rims
+    assert not differ.any(), f"{int(differ.sum())} pixels away from every outline show another object"
+
+
+@pytest.mark.parametrize("name", ["phong-n", "shadows", "whitted"])
+def test_cycles_shows_each_opaque_sphere_as_its_exact_sphere(bpy, name):
+    from illumination_lab.renderers.cycles import render_cycles
+
+    desc = presets.get(name).scene(SIZE)
+    result = render_cycles(desc, spp=1)
+    opaque = [ob.name for ob in desc.objects if ob.shape == "sphere" and desc.materials[ob.material].kt == 0]
+    assert result.settings["spheres"] == "analytic" and result.settings["sphere_primitives"] == opaque
+    check_primitives(result)
+    # Glass keeps its mesh (Cycles meets a primitive only from outside), and so does every sphere when asked.
+    kept = {o.name for o in build.scratch_scene().objects if o.type == "MESH" and len(o.data.polygons) == 32768}
+    assert kept == {ob.name for ob in desc.objects if ob.shape == "sphere" and ob.name not in opaque}
+    tessellated = render_cycles(desc, spp=1, spheres="tessellated")
+    assert tessellated.settings["sphere_primitives"] == []
+    with pytest.raises(AssertionError, match=opaque[0]):  # its facets lie off the sphere, its normals off radial
+        check_primitives(_as(tessellated, opaque))
+
+
+def _as(result, names):
+    """`result` as though its spheres `names` were primitives (the check must refuse a tessellated render)."""
+    from dataclasses import replace
+
+    return replace(result, settings={**result.settings, "sphere_primitives": names})
+
+
+def test_spheres_a_ray_could_enter_keep_their_mesh_in_cycles():
+    """Glass, a sphere around the camera, one cut by the clip start and one behind the camera keep their
+    mesh; an opaque sphere wholly beyond the clip start, resting on the ground, is a primitive."""
+    glass = Material(ka=0.0, kd=0.0, ks=0.0, kt=0.9, Od=(1.0, 1.0, 1.0))
+    desc = scene(
+        [
+            Object(name="Glass", material="glass", center=(-2.0, 0.0, 0.0)),
+            Object(name="Around", material="m0", center=(0.0, -10.0, 0.0), radius=0.5),
+            Object(name="Cut", material="m1", center=(0.0, -8.8, 0.0), radius=0.3),
+            Object(name="Behind", material="m1", center=(0.0, -13.0, 0.0), radius=0.5),
+            Object(name="Clear", material="m2", center=(2.0, 0.0, 0.0)),
+            Object(name="Ground", material="m2", shape="plane", center=(0.0, 0.0, -1.0), size=12.0),
+        ],
+        materials={**scene([]).materials, "glass": glass},
+        camera=camera_at((0.0, -10.0, 0.0), clip_start=1.0),
+    )
+    assert 10.0 - 8.8 - 0.3 < 1.0 < 10.0 - 8.8  # Cut: its near side before the clip start, its centre beyond
+    assert proxy.primitive_objects(desc) == [False, False, False, False, True, False]
+
+
+def test_cycles_meets_a_primitive_only_from_outside(bpy, monkeypatch):
+    """Why the rule above keeps a mesh around the camera: made a primitive anyway, the sphere vanishes."""
+    from illumination_lab.renderers.cycles import render_cycles
+
+    desc = scene([Object(name="Dome", material="m0", center=(0.5, -9.0, 0.3), radius=4.0)])
+    assert proxy.primitive_objects(desc) == [False]
+    assert (render_cycles(desc, spp=1).rgba[..., 3] > 0).all()  # its mesh, seen from inside
+    monkeypatch.setattr(proxy, "primitive_objects", lambda d: [True])
+    assert not (render_cycles(desc, spp=1).rgba[..., 3] > 0).any()
