@@ -13,6 +13,7 @@ BVH and EXR write about 0.15 s a render, samples/bench/profiling.py).
 import argparse
 import atexit
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -65,9 +66,10 @@ def main(argv: list[str]) -> int:
         costs, cells = (", ".join(f"{v[s]:.{d}f}" for s in SPHERES) for v, d in ((cost, 3), (cell, 1)))
         print(f"| `{name}` | {samples[name]:.0f} | {costs} | {cells} |")
     print(f"| all | | | {total['tessellated']:.0f}, {total['analytic']:.0f} |")
+    cores = os.cpu_count() or 1
     print(
         f"one thread: {total['analytic']:.0f} s with primitives ({total['tessellated']:.0f} s with meshes); "
-        f"the floor on 2 cores: {total['analytic'] / 2:.0f} s of the deck's Cycles wall time"
+        f"the floor on this machine's {cores} cores: {total['analytic'] / cores:.0f} s of the deck's Cycles wall time"
     )
     return 0
 
