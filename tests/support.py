@@ -2,7 +2,8 @@
 masks; for the reflection models' tests (tests/test_model_*.py), directions from angles, a model's factor
 pi f (N.L), scenes of one model, the light-group probe of the edge cases and the comparison of an exact
 counterpart's Cycles render with the numpy reference on its own passes (the directional albedo is
-core/energy.py's); and the Hypothesis strategies that draw random scenes."""
+core/energy.py's); the check of Cycles' sphere primitives against the exact spheres; and the Hypothesis
+strategies that draw random scenes."""
 
 import copy
 import math
@@ -10,7 +11,7 @@ import math
 import numpy as np
 from hypothesis import strategies as st
 
-from illumination_lab.core import bounds, presets, reference
+from illumination_lab.core import bounds, presets, proxy, reference
 from illumination_lab.core.camera import frame
 from illumination_lab.core.metrics import interior  # noqa: F401  (re-exported for the tests)
 from illumination_lab.core.reflection.directions import Directions
@@ -111,6 +112,81 @@ def assert_within_bound(result, desc: Scene | None = None) -> float:
 # -- BRDF configurations: (N, L, V) from angles, in a tilted frame --------------------------------
 
 DEG = math.pi / 180.0
+
+
+# Cycles' one sample a pixel lies within half its narrowest box filter (0.01 px) of the pixel centre.
+SAMPLE_OFFSET = 0.005
+UNIT = 2.0**-24  # float32's unit roundoff
+
+
+def primitive_surface_bound(desc: Scene, ob) -> float:
+    """How far a point Cycles' float32 intersection writes may lie off the exact sphere: the hit o + t d is
+    formed from the camera at o (t <= |o - C| + r), d a float32 unit vector (1 u relative, times t), t from a
+    float32 quadratic (4 u of t), the sum and the pass's float32 store (1 u of |P| each, |P| <= |C| + r), and
+    the check's |P - C| in float64; 8 u of (t + |P|) covers them with margin."""
+    eye = np.asarray(desc.camera.matrix_world, float)[:3, 3]
+    reach = np.linalg.norm(eye - ob.center) + ob.radius
+    return 8.0 * UNIT * (reach + np.linalg.norm(ob.center) + ob.radius)
+
+
+def pixel_rays(camera: Camera):
+    """Each pixel centre's ray in Cycles' camera space: origin (H, W, 3), unit direction (H, W, 3), and how
+    far one pixel spans at depth z (pitch z for a perspective camera, pitch for an orthographic one)."""
+    a, b, pitch = proxy.pixel_centres(camera)
+    if camera.type == "ORTHO":
+        origin = np.concatenate([a * pitch, b * pitch, np.zeros_like(a)], axis=-1)
+        return origin, np.broadcast_to([0.0, 0.0, 1.0], origin.shape), lambda z: pitch
+    q = np.concatenate([a * pitch, b * pitch, np.ones_like(a)], axis=-1)
+    return np.zeros_like(q), q / np.linalg.norm(q, axis=-1, keepdims=True), lambda z: pitch * z
+
+
+def check_primitives(result, outlines: bool = True) -> int:
+    """Every pixel Cycles shows on a sphere primitive is the exact sphere's point, on a ray through the
+    pixel's centre: on the surface and with the radial normal to the float32 bound above, and projecting
+    to within SAMPLE_OFFSET px of the centre. Coverage is the analytic coverage on every pixel but those
+    showing a sphere left a mesh: with `outlines`, wherever the centre lies farther than twice
+    SAMPLE_OFFSET from a sphere's outline; else one pixel in from every edge of the reference's image.
+    Returns the pixels checked on primitives."""
+    desc = result.scene
+    shown = np.where(result.rgba[..., 3] > 0, result.passes["index"], -1)
+    expected = reference.geometry(desc)["index"]
+    origin, d, span = pixel_rays(desc.camera)
+    a, b, pitch = proxy.pixel_centres(desc.camera)
+    ortho = desc.camera.type == "ORTHO"
+    rims, meshes, checked = np.zeros(shown.shape, bool), [], 0
+    for k, ob in enumerate(desc.objects):
+        if ob.shape != "sphere":
+            continue
+        c = proxy.camera_point(desc.camera, ob.center) - origin
+        along = np.sum(c * d, axis=-1)
+        miss = np.linalg.norm(c - along[..., None] * d, axis=-1) - ob.radius  # the centre ray outside the rim
+        rims |= np.abs(miss) <= 2.0 * SAMPLE_OFFSET * span(along)
+        if ob.name not in result.settings["sphere_primitives"]:
+            meshes.append(k)
+            continue
+        on = shown == k
+        P = result.passes["Position"][on].astype(float)
+        N = result.passes["Normal"][on].astype(float)
+        bound = primitive_surface_bound(desc, ob)
+        assert np.all(np.abs(np.linalg.norm(P - ob.center, axis=-1) - ob.radius) <= bound), ob.name
+        assert np.all(np.linalg.norm(N - (P - ob.center) / ob.radius, axis=-1) <= bound / ob.radius + 4 * UNIT)
+        if on.any():
+            seen = np.stack([proxy.camera_point(desc.camera, p) for p in P])
+            scale = pitch if ortho else seen[:, 2] * pitch
+            off_x = np.abs(seen[:, 0] / scale - a[on][:, 0])
+            off_y = np.abs(seen[:, 1] / scale - b[on][:, 0])
+            assert max(off_x.max(), off_y.max()) <= SAMPLE_OFFSET, ob.name
+        checked += int(on.sum())
+    judged = ~np.isin(shown, meshes) & ~np.isin(expected, meshes)
+    if outlines:
+        judged &= ~rims
+    else:
+        padded = np.pad(expected, 1, mode="edge")
+        h, w = expected.shape
+        judged &= np.all([padded[y : y + h, x : x + w] == expected for y in range(3) for x in range(3)], axis=0)
+    differ = (shown != expected) & judged
+    assert not differ.any(), f"{int(differ.sum())} pixels show another object, first at {tuple(np.argwhere(differ)[0])}"
+    return checked
 
 
 def rotation(axis, angle) -> np.ndarray:

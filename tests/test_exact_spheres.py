@@ -16,7 +16,7 @@ from illumination_lab.core.metrics import away_from_edges
 from illumination_lab.core.polymesh import uv_sphere
 from illumination_lab.core.scene import Camera, Light, Material, Object, Options, Scene
 from illumination_lab.renderers.emission import render_nodes
-from support import assert_within_bound, max_error
+from support import assert_within_bound, check_primitives, max_error
 
 SIZE = (160, 160)
 SPHERE_PRESETS = [n for n, p in presets.PRESETS.items() if any(o.shape == "sphere" for o in p.scene((8, 8)).objects)]
@@ -255,56 +255,6 @@ def test_the_command_line_takes_the_spheres_option(tmp_path):
 
 # Cycles' sphere primitive (nodes/primitive.py): the ray-traced paths' exact spheres.
 
-# Cycles' one sample a pixel lies within half its narrowest box filter (0.01 px) of the pixel centre.
-SAMPLE_OFFSET = 0.005
-UNIT = 2.0**-24  # float32's unit roundoff
-
-
-def primitive_surface_bound(desc: Scene, ob) -> float:
-    """How far a point Cycles' float32 intersection writes may lie off the exact sphere: the hit o + t d is
-    formed from the camera at o (t <= |o - C| + r), d a float32 unit vector (1 u relative, times t), t from a
-    float32 quadratic (4 u of t), the sum and the pass's float32 store (1 u of |P| each, |P| <= |C| + r), and
-    the check's |P - C| in float64; 8 u of (t + |P|) covers them with margin."""
-    eye = np.asarray(desc.camera.matrix_world, float)[:3, 3]
-    reach = np.linalg.norm(eye - ob.center) + ob.radius
-    return 8.0 * UNIT * (reach + np.linalg.norm(ob.center) + ob.radius)
-
-
-def check_primitives(result) -> None:
-    """Every pixel Cycles shows on a sphere primitive is the exact sphere's point, on a ray through the
-    pixel's centre: on the surface and with the radial normal to the float32 bound above, and projecting
-    to within SAMPLE_OFFSET px of the centre. Coverage is the analytic coverage wherever the centre lies
-    farther than twice SAMPLE_OFFSET from a sphere's outline."""
-    desc = result.scene
-    shown = np.where(result.rgba[..., 3] > 0, result.passes["index"], -1)
-    a, b, pitch = proxy.pixel_centres(desc.camera)
-    rims = np.zeros(shown.shape, bool)
-    checked = 0
-    for k, ob in enumerate(desc.objects):
-        if ob.shape != "sphere":
-            continue
-        c = proxy.camera_point(desc.camera, ob.center)
-        q = np.concatenate([a * pitch, b * pitch, np.ones_like(a)], axis=-1)
-        along = q @ c / np.linalg.norm(q, axis=-1)
-        miss = np.sqrt(np.maximum(c @ c - along**2, 0.0)) - ob.radius  # the centre ray's distance outside the rim
-        rims |= np.abs(miss) <= 2.0 * SAMPLE_OFFSET * along * pitch
-        if ob.name not in result.settings["sphere_primitives"]:
-            continue
-        on = shown == k
-        P = result.passes["Position"][on].astype(float)
-        N = result.passes["Normal"][on].astype(float)
-        bound = primitive_surface_bound(desc, ob)
-        assert np.abs(np.linalg.norm(P - ob.center, axis=-1) - ob.radius).max() <= bound, ob.name
-        assert np.linalg.norm(N - (P - ob.center) / ob.radius, axis=-1).max() <= bound / ob.radius + 4 * UNIT
-        seen = np.stack([proxy.camera_point(desc.camera, p) for p in P])
-        off_x = np.abs(seen[:, 0] / (seen[:, 2] * pitch) - a[on][:, 0])
-        off_y = np.abs(seen[:, 1] / (seen[:, 2] * pitch) - b[on][:, 0])
-        assert max(off_x.max(), off_y.max()) <= SAMPLE_OFFSET, ob.name
-        checked += int(on.sum())
-    assert checked > 0
-    differ = (shown != reference.geometry(desc)["index"]) & ~rims
-    assert not differ.any(), f"{int(differ.sum())} pixels away from every outline show another object"
-
 
 @pytest.mark.parametrize("name", ["phong-n", "shadows", "whitted"])
 def test_cycles_shows_each_opaque_sphere_as_its_exact_sphere(bpy, name):
@@ -314,7 +264,7 @@ def test_cycles_shows_each_opaque_sphere_as_its_exact_sphere(bpy, name):
     result = render_cycles(desc, spp=1)
     opaque = [ob.name for ob in desc.objects if ob.shape == "sphere" and desc.materials[ob.material].kt == 0]
     assert result.settings["spheres"] == "analytic" and result.settings["sphere_primitives"] == opaque
-    check_primitives(result)
+    assert check_primitives(result) > 1000
     # Glass keeps its mesh (Cycles meets a primitive only from outside), and so does every sphere when asked.
     kept = {o.name for o in build.scratch_scene().objects if o.type == "MESH" and len(o.data.polygons) == 32768}
     assert kept == {ob.name for ob in desc.objects if ob.shape == "sphere" and ob.name not in opaque}
@@ -360,3 +310,19 @@ def test_cycles_meets_a_primitive_only_from_outside(bpy, monkeypatch):
     assert (render_cycles(desc, spp=1).rgba[..., 3] > 0).all()  # its mesh, seen from inside
     monkeypatch.setattr(proxy, "primitive_objects", lambda d: [True])
     assert not (render_cycles(desc, spp=1).rgba[..., 3] > 0).any()
+
+
+def test_glass_keeps_its_mesh_because_a_primitive_refracts_wrongly(bpy, monkeypatch):
+    """Why the rule keeps glass a mesh: made a primitive, the refracted ray inside finds no far side, and
+    the glass sphere's pixels change (0.21 on average, measured) while the rest stays (3.5e-4)."""
+    from illumination_lab.renderers.cycles import whitted
+
+    desc = presets.get("whitted").scene((96, 48))
+    glass = [k for k, ob in enumerate(desc.objects) if desc.materials[ob.material].kt > 0]
+    kept = whitted(desc, depth=3, spp=16)
+    assert [desc.objects[k].name for k in glass] == ["Glass"] and "Glass" not in kept.settings["sphere_primitives"]
+    monkeypatch.setattr(proxy, "primitive_objects", lambda d: [ob.shape == "sphere" for ob in d.objects])
+    forced = whitted(desc, depth=3, spp=16)
+    on = np.isin(kept.passes["index"], glass)
+    change = np.abs(kept.rgba - forced.rgba)[..., :3]
+    assert change[on].mean() > 0.1 and change[~on].mean() < 0.01
