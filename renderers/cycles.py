@@ -137,7 +137,7 @@ def until_noise(scene: bpy.types.Scene, objects, desc: Scene, depth: int, target
         )
         if merged <= target * (cycles_settings.PROBE_MARGIN if r == 0 else 1.0):
             break
-        threshold = first_threshold(target) if r == 0 else next_threshold(threshold, alone, merged, target)
+        threshold = first_threshold(target, alone) if r == 0 else next_threshold(threshold, alone, merged, target)
     rgba = post_process((sums[0] + sums[1]) / (2.0 * weight), first["Depth"], desc)
     record = {
         **settings,

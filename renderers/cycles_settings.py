@@ -47,11 +47,33 @@ MAX_SAMPLES = 1024  # per pixel, half and round
 ROUNDS = 5  # the probe and 4 adaptive rounds: a cell that has not reached its target by then says so
 RMSE_EXPONENT = 0.6  # a half's RMSE grows about as its adaptive threshold^0.6 (the deck's presets, 0.01 to 0.08)
 FIRST_THRESHOLD = 0.025  # for a target of 0.01: the deck's median noisy preset reaches about 0.9 of it in a round
+# A round at the threshold first_ceiling(0.02) = 0.079 reached 0.36 to 0.59 of the probe's RMSE on the deck's
+# presets (512 x 256). Assuming 0.5, one round lands the deck's noisy rows at 0.7 to 1.0 of the target;
+# assuming the most (0.6) overshot them to 0.6 to 0.9 at up to 1.6x the samples.
+PROBE_RATIO = 0.5
+FIRST_GOAL = 0.85  # of the target: where the first round, merged with the probe, should land
 
 
-def first_threshold(target: float) -> float:
-    """The first round's adaptive threshold for RMSE `target`, along RMSE_EXPONENT from the calibrated one."""
+def first_ceiling(target: float) -> float:
+    """The highest first threshold for RMSE `target`, along RMSE_EXPONENT from the calibrated one: above it a
+    half sits at Cycles' 16-sample floor, where a round costs as much as a fixed one and gains less."""
     return FIRST_THRESHOLD * (target / 0.01) ** (1.0 / RMSE_EXPONENT)
+
+
+def first_threshold(target: float, probe_rmse: float) -> float:
+    """The first adaptive round's threshold, from the probe's RMSE: the round alone must reach e with
+    1/e^2 = 1/(FIRST_GOAL t)^2 - 1/probe^2, and a round at threshold x reaches about
+    PROBE_RATIO probe (x / first_ceiling(0.02))^RMSE_EXPONENT. One round at a lower threshold reaches the
+    target sooner than rounds at the floor (measured: RMSE^2 x time 1.3 to 1.9x lower at 0.079 than at 16
+    fixed samples, and lower again at 0.04), so the first round aims to be the last. It stays within half
+    the ceiling: below, that model is unmeasured, and a scene whose noise adapts little (`whitted`'s glass,
+    each path one of three closures) overshot to 0.027 for 0.04 at 146 samples a pixel."""
+    ceiling = first_ceiling(target)
+    need = 1.0 / (FIRST_GOAL * target) ** 2 - 1.0 / probe_rmse**2
+    if need <= 0.0:
+        return ceiling
+    aim = 1.0 / need**0.5 / (PROBE_RATIO * probe_rmse)
+    return min(max(first_ceiling(0.02) * aim ** (1.0 / RMSE_EXPONENT), ceiling / 2.0), ceiling)
 
 
 def adaptive(settings: dict, threshold: float, seed: int) -> dict:
@@ -77,7 +99,7 @@ def next_threshold(threshold: float, round_rmse: float, merged_rmse: float, targ
     lands at 0.9 of the target: that round alone must reach e with 1/e^2 = 1/(0.9 t)^2 - 1/merged^2."""
     goal = 0.9 * target
     alone = 1.0 / (1.0 / goal**2 - 1.0 / merged_rmse**2) ** 0.5
-    return max(threshold * (alone / round_rmse) ** (1.0 / RMSE_EXPONENT), threshold / 16.0, 1e-4)
+    return max(min(threshold * (alone / round_rmse) ** (1.0 / RMSE_EXPONENT), threshold), threshold / 16.0, 1e-4)
 
 
 def scattering(desc: Scene) -> set[str]:
