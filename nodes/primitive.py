@@ -2,8 +2,9 @@
 modifier, with one point of the sphere's radius, which Cycles intersects as a true sphere on every ray it
 traces (camera, shadow, bounce) and shades with the true normal.
 
-Cycles meets a point only from outside (its kernels cull the far side), so a build makes one only for a
-sphere no ray can start inside (core/proxy.py `primitive_objects`); the others keep their mesh.
+Cycles meets a point only from outside (it culls the far side: a primitive around the camera vanishes,
+tests/test_exact_spheres.py), so a build makes one only for a sphere no ray can start inside
+(core/proxy.py `primitive_objects`); the others keep their mesh.
 """
 
 from __future__ import annotations
