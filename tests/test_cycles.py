@@ -302,6 +302,25 @@ def stopped_by_noise(name: str):
     return reached
 
 
+def test_the_first_round_aims_to_land_at_its_goal_within_its_bounds():
+    """first_threshold inverts its model: a round at the threshold it returns is predicted to reach the e
+    that, merged with the probe, lands at FIRST_GOAL of the target; it never leaves [ceiling / 2, ceiling],
+    and a probe already at the goal gets the ceiling. Later rounds never raise the threshold."""
+    s = cycles_settings
+    ceiling = s.first_ceiling(0.02)
+    assert ceiling == pytest.approx(0.0794, abs=1e-4)
+    for probe in (0.041, 0.0423, 0.0475):  # the deck's noisiest probes (antialias, blinn-vs-phong, saturation)
+        x = s.first_threshold(0.02, probe)
+        e = s.PROBE_RATIO * probe * (x / ceiling) ** s.RMSE_EXPONENT
+        assert ceiling / 2 < x < ceiling
+        assert 1 / (1 / e**2 + 1 / probe**2) ** 0.5 == pytest.approx(s.FIRST_GOAL * 0.02, rel=1e-9)
+    assert s.first_threshold(0.02, 0.0165) == ceiling  # above the probe's margin, below the goal
+    assert s.first_threshold(0.02, 0.0345) == ceiling  # rgb's: its model threshold lies above the ceiling
+    assert s.first_threshold(0.02, 0.5) == ceiling / 2  # far off: no lower than half the ceiling
+    assert s.first_threshold(0.04, 0.0868) == s.first_ceiling(0.04) / 2  # whitted's probe
+    assert s.next_threshold(0.05, 0.0231, 0.0241, 0.02) == 0.05  # a near miss keeps the last threshold
+
+
 TESTED_CELLS = ("phong-n", "shadows", "fog", "attenuation")  # caustics, a ground, fog on the film, a matte row
 
 
