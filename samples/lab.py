@@ -22,3 +22,9 @@ def load():
         sys.modules[NAME] = module
         spec.loader.exec_module(module)
     return sys.modules[NAME]
+
+
+def arguments() -> list[str]:
+    """A sample script's own arguments: those after `--` (Blender's `blender --background --python SCRIPT --`
+    keeps its own before it), else all of them."""
+    return sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else sys.argv[1:]

@@ -183,5 +183,4 @@ def inspect(result, name: str, x: int, y: int, out: Path) -> None:
 
 
 if __name__ == "__main__":
-    argv = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else sys.argv[1:]
-    sys.exit(main(argv))
+    sys.exit(main(lab.arguments()))
