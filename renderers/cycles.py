@@ -22,6 +22,7 @@ from ..addon import build
 from ..addon.build import BuildSpec, Materials, Spheres
 from ..core import illumination, metrics
 from ..core.scene import Scene
+from ..nodes import primitive
 from . import cycles_settings
 from .cycles_settings import (
     PROBE_SAMPLES,
@@ -197,9 +198,7 @@ def render_cycles(
         "ambient": "occluded" if occluded else "constant",
         "filter_width": scene.cycles.filter_width,
         "spheres": spec.spheres.value,
-        "sphere_primitives": [
-            ob.name for ob, p in zip(desc.objects, build.primitive_objects(desc, spec), strict=True) if p
-        ],
+        "sphere_primitives": [o.name for o in objects if primitive.MODIFIER in o.modifiers],  # as built
         "blender": bpy.app.version_string,
         **chosen,
     }

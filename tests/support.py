@@ -123,9 +123,9 @@ def primitive_surface_bound(desc: Scene, ob) -> float:
     """How far a point Cycles' float32 intersection writes may lie off the exact sphere: the hit o + t d is
     formed from the camera at o (t <= |o - C| + r), d a float32 unit vector (1 u relative, times t), t from a
     float32 quadratic (4 u of t), the sum and the pass's float32 store (1 u of |P| each, |P| <= |C| + r), and
-    the check's |P - C| in float64; 8 u of (t + |P|) covers them with margin."""
-    eye = np.asarray(desc.camera.matrix_world, float)[:3, 3]
-    reach = np.linalg.norm(eye - ob.center) + ob.radius
+    Cycles' float32 copies of C and r and of the ray moved to the object (1 u of |C| + r, 1 u of t), and the
+    check's |P - C| in float64; 8 u of (t + |P|) covers them with margin (docs/conventions.md)."""
+    reach = np.linalg.norm(frame(desc.camera)[0] - ob.center) + ob.radius
     return 8.0 * UNIT * (reach + np.linalg.norm(ob.center) + ob.radius)
 
 
@@ -143,10 +143,12 @@ def pixel_rays(camera: Camera):
 def check_primitives(result, outlines: bool = True) -> int:
     """Every pixel Cycles shows on a sphere primitive is the exact sphere's point, on a ray through the
     pixel's centre: on the surface and with the radial normal to the float32 bound above, and projecting
-    to within SAMPLE_OFFSET px of the centre. Coverage is the analytic coverage on every pixel but those
-    showing a sphere left a mesh: with `outlines`, wherever the centre lies farther than twice
-    SAMPLE_OFFSET from a sphere's outline; else one pixel in from every edge of the reference's image.
-    Returns the pixels checked on primitives."""
+    to within SAMPLE_OFFSET px of the centre (plus that bound in pixels: the stored point's own error).
+    Coverage is the analytic coverage on every pixel but those showing a sphere left a mesh: with
+    `outlines`, wherever the centre's ray passes farther than 2 SAMPLE_OFFSET px from a sphere's outline
+    (the sample lies up to sqrt(2) SAMPLE_OFFSET px off the centre, and a ray's distance from the sphere's
+    centre moves by at most its own displacement, one pixel being span(depth) at the closest approach);
+    else one pixel in from every edge of the reference's image. Returns the pixels checked on primitives."""
     desc = result.scene
     shown = np.where(result.rgba[..., 3] > 0, result.passes["index"], -1)
     expected = reference.geometry(desc)["index"]
@@ -175,7 +177,7 @@ def check_primitives(result, outlines: bool = True) -> int:
             scale = pitch if ortho else seen[:, 2] * pitch
             off_x = np.abs(seen[:, 0] / scale - a[on][:, 0])
             off_y = np.abs(seen[:, 1] / scale - b[on][:, 0])
-            assert max(off_x.max(), off_y.max()) <= SAMPLE_OFFSET, ob.name
+            assert np.all(np.maximum(off_x, off_y) <= SAMPLE_OFFSET + bound / scale), ob.name
         checked += int(on.sum())
     judged = ~np.isin(shown, meshes) & ~np.isin(expected, meshes)
     if outlines:

@@ -313,8 +313,10 @@ def test_cycles_meets_a_primitive_only_from_outside(bpy, monkeypatch):
 
 
 def test_glass_keeps_its_mesh_because_a_primitive_refracts_wrongly(bpy, monkeypatch):
-    """Why the rule keeps glass a mesh: made a primitive, the refracted ray inside finds no far side, and
-    the glass sphere's pixels change (0.21 on average, measured) while the rest stays (3.5e-4)."""
+    """Why the rule keeps glass a mesh: made a primitive, the refracted ray inside finds no far side. The
+    size of an effect, not a tolerance: the glass's pixels change by more than a quarter of their own mean
+    brightness (measured: 0.21 of 0.38) and the rest of the image, at the same seeds, by under a tenth of
+    that (measured: 3.5e-4)."""
     from illumination_lab.renderers.cycles import whitted
 
     desc = presets.get("whitted").scene((96, 48))
@@ -325,4 +327,4 @@ def test_glass_keeps_its_mesh_because_a_primitive_refracts_wrongly(bpy, monkeypa
     forced = whitted(desc, depth=3, spp=16)
     on = np.isin(kept.passes["index"], glass)
     change = np.abs(kept.rgba - forced.rgba)[..., :3]
-    assert change[on].mean() > 0.1 and change[~on].mean() < 0.01
+    assert change[on].mean() > 0.25 * kept.rgba[on][:, :3].mean() > 10 * change[~on].mean()
