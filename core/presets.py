@@ -2,8 +2,8 @@
 
 The slides' scenes are here, in the lecture's order; those that show one reflection model (T2-T5) are
 declared in that model's file (core/reflection) and assembled here. Each value comes from a table of
-SLIDES.md (T1-T6); where the slides leave a value open the choice is the one SLIDES.md states (k_d =
-0.4 for T4 and T5, the camera and the sphere layout).
+docs/lecture.md (T1-T6); where the slides leave a value open the choice is the one its "Open" lines state
+(k_d = 0.4 for T4 and T5, the camera and the sphere layout).
 """
 
 from __future__ import annotations
@@ -91,7 +91,7 @@ def three_spheres(
 @dataclass(frozen=True)
 class Preset:
     name: str
-    slide: str  # the SLIDES.md entry it reproduces
+    slide: str  # the docs/lecture.md entry it reproduces
     title: str
     summary: str  # one line, shown as the tooltip
     build: Callable[[tuple[int, int]], Scene]

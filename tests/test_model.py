@@ -1,4 +1,4 @@
-"""The numpy model (core.illumination) against values worked out by hand from SLIDES.md S3-S11 (no bpy)."""
+"""The numpy model (core.illumination) against values worked out by hand from docs/lecture.md S3-S11 (no bpy)."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""Property-based: the vectorised numpy model equals a plain scalar transcription of SLIDES.md S4-S10,
+"""Property-based: the vectorised numpy model equals a plain scalar transcription of docs/lecture.md S4-S10,
 and has the properties the README claims (monotone in each coefficient, the clamp in [0, 1], the
 normalised maximum exactly 1).
 
@@ -24,7 +24,7 @@ vec = st.tuples(coord, coord, coord)
 
 
 def scalar_shade(P, N, V, depth, m, lights, ambient, fog, terms):
-    """S9-S10 with S7 and S8, per channel, as written in SLIDES.md (no clamp)."""
+    """S9-S10 with S7 and S8, per channel, as written in docs/lecture.md (no clamp)."""
 
     def norm(v):
         length = math.sqrt(sum(x * x for x in v))

@@ -78,7 +78,7 @@ def test_t1_reads_ia_ka_on_every_covered_pixel(bpy):
 
 # One unit sphere on the view axis, 10 away, odd resolution: the centre pixel's ray is the axis and hits
 # the vertex (0, -1, 0) where N = V = (0, -1, 0) and Z = 9. With the light at (2, -2, 2):
-# L = (2, -1, 2)/3, N.L = 1/3, R = (-2, -1, -2)/3, R.V = 1/3, d = 3 (SLIDES.md S4-S7 by hand).
+# L = (2, -1, 2)/3, N.L = 1/3, R = (-2, -1, -2)/3, R.V = 1/3, d = 3 (docs/lecture.md S4-S7 by hand).
 # Cycles' one sample sits 0.0005 px off the pixel centre (measured); a narrow field of view makes that
 # 3e-6 scene units, so the probe reads the hand value to float precision.
 CENTRE = (32, 32)

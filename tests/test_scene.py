@@ -1,4 +1,4 @@
-"""Scene descriptions: validation messages, JSON round trips, and the presets' values against SLIDES.md."""
+"""Scene descriptions: validation messages, JSON round trips, and the presets' values against docs/lecture.md."""
 
 import itertools
 import json
@@ -57,7 +57,7 @@ def test_render_record_keys_are_accepted():
     assert Scene.from_dict(d).to_dict() == Scene.from_dict(base()).to_dict()
 
 
-# The slide tables, transcribed from SLIDES.md T1-T6 (left, centre, right).
+# The slide tables, transcribed from docs/lecture.md T1-T6 (left, centre, right).
 SLIDES = {
     "ambient": {"Ia": 1.0, "IL": None, "ka": (0.4, 0.8, 0.6), "kd": None, "ks": None, "n": None},
     "diffuse-ka": {"Ia": 0.5, "IL": 0.8, "ka": (0.4, 0.8, 0.6), "kd": (0.4,) * 3, "ks": None, "n": None},
