@@ -18,8 +18,8 @@ from ..renderers.registry import RENDERERS
 from ..sheets import layout, plans
 from ..sheets.cells import one_line
 from .polls import NeedsCameraAndSlides
-from .render_view import description
 from .sheet import save_sheet
+from .view import description
 
 
 def grid(plan: plans.Plan, results: list) -> tuple[list[list], list[dict]]:

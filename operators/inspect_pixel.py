@@ -18,7 +18,7 @@ from ..core import exr, lobes, probe
 from ..core.scene import SceneError
 from ..renderers.registry import RENDERERS
 from .polls import NeedsCameraAndSlides
-from .render_view import RENDER_FOLDER, description, load_image
+from .view import RENDER_FOLDER, description, load_image
 
 TEXT = "IL Pixel Probe"
 PROBE_FOLDER = "probes"

@@ -13,7 +13,7 @@ from ..addon.lobe_mesh import add_lobes
 from ..core import probe
 from ..core.scene import SceneError
 from .polls import NeedsCameraAndSlides
-from .render_view import description
+from .view import description
 
 SOURCES = [
     ("CURSOR", "3D Cursor", "The active object's surface point nearest the 3D cursor"),

@@ -18,8 +18,8 @@ from ..nodes.material import read_material, write_material
 from ..renderers.registry import RENDERERS
 from ..sheets import layout, plans
 from .polls import NeedsSlideMaterial, active_material
-from .render_view import description
 from .sheet import save_sheet
+from .view import description
 
 RENDERER = "reference"
 

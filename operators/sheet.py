@@ -19,7 +19,7 @@ from ..renderers.registry import RENDERERS
 from ..sheets import layout
 from ..sheets.cells import one_line
 from .polls import NeedsCameraAndSlides
-from .render_view import description, load_image, render_view, show_image, write_render
+from .view import description, load_image, render_view, show_image, write_render
 
 SHEET_FOLDER = "sheets"
 

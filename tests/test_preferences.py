@@ -9,7 +9,7 @@ import pytest
 from recording import context, draw
 
 from illumination_lab.addon import build, preferences
-from illumination_lab.operators import render_view
+from illumination_lab.operators import view
 from illumination_lab.renderers.registry import RENDERERS
 
 
@@ -85,9 +85,9 @@ def test_renderers_that_take_samples_get_the_preferences_samples(bpy, prefs, mon
 
     for name, renderer in RENDERERS.items():
         monkeypatch.setitem(RENDERERS, name, dataclasses.replace(renderer, run=recording(name)))
-    monkeypatch.setattr(render_view, "render_live", recording("nodes"))
+    monkeypatch.setattr(view, "render_live", recording("nodes"))
     for name in RENDERERS:
-        render_view.render_view(context(bpy.data.scenes[build.LAB_SCENE]), name)
+        view.render_view(context(bpy.data.scenes[build.LAB_SCENE]), name)
     assert seen == {n: ({"spp": 3} if "spp" in r.options else {}) for n, r in RENDERERS.items()}
     assert seen["nodes"] == {"spp": 3} and seen["reference"] == {}
 

@@ -11,7 +11,7 @@ from recording import context, draw
 from illumination_lab.addon import build, preferences
 from illumination_lab.core import parameters, presets, reference
 from illumination_lab.nodes.material import read_material
-from illumination_lab.operators.render_view import render_view
+from illumination_lab.operators.view import render_view
 from illumination_lab.renderers.registry import RENDERERS
 from illumination_lab.ui import panels, registration
 

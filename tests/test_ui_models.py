@@ -12,7 +12,7 @@ from illumination_lab.core import fitting, lobes, probe, reference
 from illumination_lab.core.reflection import MODELS, translate
 from illumination_lab.core.reflection.directions import Directions
 from illumination_lab.nodes.material import read_material
-from illumination_lab.operators import inspect_pixel, render_view
+from illumination_lab.operators import inspect_pixel, view
 from illumination_lab.sheets import plans
 
 SIZE = (128, 64)
@@ -87,10 +87,10 @@ def test_add_lobe_at_the_cursor_makes_one_object_per_model_at_its_values(bpy, ou
 
 def test_the_lobe_shows_in_the_node_paths_render(bpy, out):
     scene = lab(bpy, "phong-n", active="Centre")
-    before = render_view.render_view(bpy.context, "nodes")
+    before = view.render_view(bpy.context, "nodes")
     x, y = 60, 20
     assert bpy.ops.illumination_lab.add_lobe(source="PIXEL", x=x, y=y, size=1.2) == {"FINISHED"}
-    after = render_view.render_view(bpy.context, "nodes")
+    after = view.render_view(bpy.context, "nodes")
     changed = np.abs(after.rgba - before.rgba).max(axis=-1) > 1e-6
     assert changed.sum() > 20  # the lobe objects, drawn in their emission colours
     # each changed pixel is a lobe's colour times its shade (1 facing the camera, 1 - SHADE at the silhouette)
@@ -102,7 +102,7 @@ def test_the_lobe_shows_in_the_node_paths_render(bpy, out):
             if np.abs(rgb - shade * hue).max() < 1e-5 and 1.0 - lobe_mesh.SHADE - 1e-6 <= shade <= 1.0 + 1e-6:
                 shown.add(model)
     assert shown == set(hues)  # both lobes, each in its own colour
-    found = probe.probe(render_view.description(scene), x, y)
+    found = probe.probe(view.description(scene), x, y)
     record = json.loads(next(o for o in scene.objects if o.name.startswith("IL Lobe"))["il_lobe"])
     np.testing.assert_allclose(record["P"], found.P, atol=1e-9)  # the pixel's point, as the reference finds it
 
@@ -129,7 +129,7 @@ def test_match_with_model_sets_the_fitted_width_and_opens_the_residual_sheet(bpy
     assert read_material(scene.objects["Centre"].active_material).specular == "phong"  # only the active one
     record = json.loads(next((out / "sheets").glob("*-match-*-ggx.json")).read_text())
     assert record["fit"]["residual"] < record["closed"]["residual"]
-    ref_before = reference.render(render_view.description(scene))  # the sheet's heat map: before vs after
+    ref_before = reference.render(view.description(scene))  # the sheet's heat map: before vs after
     assert record["comparisons"][0]["max_abs"] > 0.01 and ref_before[..., 3].any()
     assert bpy.data.images.get(next((out / "sheets").glob("*-match-*-ggx.png")).name) is not None
 
@@ -154,7 +154,7 @@ def test_compare_models_builds_the_models_sheet_of_the_active_scene(bpy, out):
     )
     left = next(o for o in record["scene"]["objects"] if o["name"] == "Left")
     assert left["center"][2] == pytest.approx(0.3, abs=1e-6)
-    desc = render_view.description(scene)
+    desc = view.description(scene)
     ggx = plans.translated(desc, "ggx")
     want = translate.closed_form("phong", desc.materials["left"].params["n"], "ggx")
     assert ggx.materials["left"].params["roughness"] == pytest.approx(want)
@@ -168,7 +168,7 @@ def test_inspect_pixel_prints_the_references_numbers_and_every_render(bpy, out):
     x, y = 64, 30
     assert bpy.ops.illumination_lab.inspect_pixel(x=x, y=y) == {"FINISHED"}
     text = bpy.data.texts[inspect_pixel.TEXT].as_string()
-    desc = render_view.description(scene)
+    desc = view.description(scene)
     want = reference.render(desc)[y, x, :3]
     printed = text.split("the reference's pixel (")[1].split(")")[0]
     np.testing.assert_allclose([float(v) for v in printed.split(",")], want, atol=1e-6)

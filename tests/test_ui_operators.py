@@ -13,7 +13,7 @@ from illumination_lab.addon import build, preferences
 from illumination_lab.addon.describe import describe
 from illumination_lab.core import exr, parameters, reference
 from illumination_lab.core.scene import Scene
-from illumination_lab.operators import render_view
+from illumination_lab.operators import render_view, view
 from illumination_lab.operators.shading import SHADING_ITEMS, ILLUMINATION_LAB_OT_set_shading
 from illumination_lab.renderers.registry import RENDERERS
 
@@ -91,7 +91,7 @@ def test_set_shading_swaps_the_group_and_keeps_the_coefficients(bpy, out):
     assert model_tree(scene, "Left") == model_tree(scene, "Right") == "IL Phong Shading (S15)"
     assert inputs(scene, "Left") == values
     assert "IL Flat Shading (S13)" not in bpy.data.node_groups  # no material uses it any more
-    result = render_view.render_view(bpy.context, "nodes")
+    result = view.render_view(bpy.context, "nodes")
     assert result.scene.materials["left"].shading == "per-pixel"
     p = result.passes
     expected = reference.shade_passes(result.scene, p["Position"].astype(float), p["Normal"].astype(float), p["index"])
@@ -195,10 +195,10 @@ def test_render_view_writes_exr_and_a_record_and_loads_the_image(bpy, out):
 
 def test_render_view_renders_the_node_path_in_place_and_puts_the_settings_back(bpy, out):
     scene = lab(bpy, "phong-n")
-    before = [render_view.plain_values(s) for s in (scene.render, scene.cycles, scene.view_settings)]
+    before = [view.plain_values(s) for s in (scene.render, scene.cycles, scene.view_settings)]
     names = sorted(o.name for o in bpy.data.objects)
     bpy.ops.illumination_lab.render_view(renderer="nodes")
-    assert [render_view.plain_values(s) for s in (scene.render, scene.cycles, scene.view_settings)] == before
+    assert [view.plain_values(s) for s in (scene.render, scene.cycles, scene.view_settings)] == before
     assert sorted(o.name for o in bpy.data.objects) == names  # nothing rebuilt
     rgba = exr.read(out / "renders" / "Illumination_Lab-nodes.exr")
     analytic = reference.render(describe(scene))
