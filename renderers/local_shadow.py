@@ -8,7 +8,6 @@ Blender's bundled OpenImageIO, while the sheets need the pip one (it can draw te
 
 from __future__ import annotations
 
-import atexit
 import json
 import subprocess
 import sys
@@ -84,13 +83,11 @@ def _child(scene_json: Path, out: Path) -> None:
     package = importlib.util.module_from_spec(spec)
     sys.modules["illumination_lab"] = package
     spec.loader.exec_module(package)
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    package.register()
-    atexit.register(package.unregister)  # bpy 4.2 crashes at exit while an add-on's classes are registered
-    from illumination_lab.addon import build
+    from illumination_lab.addon import build, session
     from illumination_lab.core.scene import Scene
     from illumination_lab.renderers.passes import configure_emission_path
 
+    session.prepare()
     desc = Scene.from_dict(json.loads(scene_json.read_text()))
     start = time.perf_counter()
     scene = build.lab_scene()

@@ -52,10 +52,15 @@ def contexts(bpy):
     return {"empty": empty, "slide": slide, "other": context(scene, cube)}
 
 
+def registered_modules() -> list:
+    """Every module the add-on registers, the data side's (addon/session.py) included."""
+    return [m for module in registration.MODULES for m in getattr(module, "MODULES", (module,))]
+
+
 def registered_state(bpy) -> dict:
     lists = {name: getattr(bpy.app.handlers, name) for name in dir(bpy.app.handlers) if name[0] != "_"}
     handlers = {name: len(funcs) for name, funcs in lists.items() if isinstance(funcs, list)}
-    classes = [cls for module in registration.MODULES for cls in getattr(module, "CLASSES", ())]
+    classes = [cls for module in registered_modules() for cls in getattr(module, "CLASSES", ())]
     return {
         "classes": sum(cls.is_registered for cls in classes),
         "types": sum(
@@ -80,7 +85,7 @@ def test_register_and_unregister_20_times_leave_nothing_behind(bpy, one_sample):
     scene = lab(bpy)
     package = sys.modules["illumination_lab"]
     on = registered_state(bpy)
-    n_classes = sum(len(getattr(m, "CLASSES", ())) for m in registration.MODULES)
+    n_classes = sum(len(getattr(m, "CLASSES", ())) for m in registered_modules())
     # 3 property groups, the preferences, 10 operators, 5 menus (presets, main, a model menu per term, match
     # with model), 6 panels in each of 2 editors and the Image Editor's pixel panel
     assert on["classes"] == n_classes == 32 and on["types"] == 10 + 5 + 13

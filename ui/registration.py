@@ -1,6 +1,6 @@
 """register() and unregister() for the whole add-on: each module adds its classes, removes them in reverse."""
 
-from ..addon import handlers, preferences, properties
+from ..addon import preferences, session
 from ..operators import (
     build_scene,
     compare_models,
@@ -16,7 +16,7 @@ from ..operators import (
 from . import panels
 
 MODULES = (
-    properties,
+    session,  # the data side: properties, the light-rig handler
     preferences,
     build_scene,
     shading,
@@ -29,7 +29,6 @@ MODULES = (
     lobe,
     inspect_pixel,
     panels,
-    handlers,
 )
 
 
