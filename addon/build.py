@@ -67,7 +67,8 @@ class BuildSpec:
     materials: Materials = Materials.NODES
     graphs: Graphs = Graphs.LIVE  # node materials only
     shadows: Shadows = Shadows.NONE  # node materials only
-    occluded_ambient: bool = False  # BSDF materials only: the ambient term times ambient occlusion
+    ambient: bsdf.Ambient = bsdf.Ambient.LOCAL  # BSDF materials only: the ambient emission and who sees it
+    traced_bounces: int = 0  # TRACED ambient: the render's bounce limit, beyond which S18 traces nothing
     light_trees: bool = True  # BSDF materials: Cycles light node trees; off (EEVEE) folds the first light in
     # None: analytic for node materials without shadows and for Cycles' BSDF materials; tessellated for the
     # node path's shadow rays and projections (S16a) and for EEVEE, which has no exact sphere
@@ -82,8 +83,8 @@ class BuildSpec:
             raise ValueError("analytic spheres apply to node materials without shadows and to Cycles' BSDFs")
         if not nodes and (self.graphs != Graphs.LIVE or self.shadows != Shadows.NONE):
             raise ValueError("graphs and shadows apply to node materials only")
-        if nodes and (self.occluded_ambient or not self.light_trees):
-            raise ValueError("occluded ambient and light trees apply to BSDF materials only")
+        if nodes and (self.ambient != bsdf.Ambient.LOCAL or not self.light_trees):
+            raise ValueError("the ambient's kind and light trees apply to BSDF materials only")
         if self.graphs == Graphs.CONSTANT and self.shadows != Shadows.NONE:
             raise ValueError("constant graphs take no shadows")
 
@@ -226,7 +227,9 @@ def _build_into(desc: Scene, scene, coll, created, spec: BuildSpec) -> None:
     else:
         compensate = desc.lights[0] if not spec.light_trees and desc.lights else None
         for key, m in desc.materials.items():
-            materials[key] = bsdf.bsdf_material(key, m, desc.ambient, desc.options, spec.occluded_ambient, compensate)
+            materials[key] = bsdf.bsdf_material(
+                key, m, desc.ambient, desc.options, spec.ambient, compensate, spec.traced_bounces
+            )
             created.append((materials[key], key))
     meshes = {}
     points = primitive_objects(desc, spec)

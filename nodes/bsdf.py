@@ -14,10 +14,13 @@ Conventions measured on Cycles (tests/test_cycles.py checks them to 1e-5):
   of colour k_d O_d or k_s O_s.
 - k_r and k_t (S18) add a perfect mirror (Glossy, roughness 0) and a perfect refraction at index
   ior, weighted as the Whitted tracer weights its reflection and refraction rays.
-- Ambient is either the slides' constant I_a k_a O_d (an emission), or occluded: the same times
-  Cycles' ambient occlusion, which equals a uniform world of radiance I_a reflected with albedo
-  k_a O_d (cosine-weighted visible fraction). Diffuse rays do not see it: ambient already stands for
-  inter-reflected light, and gathering it again would count it twice.
+- Ambient (with k_i) is an emission that only some rays see, as the path says (`Ambient`, docs/cycles.md
+  "Ambient"): the slides' constant I_a k_a O_d seen by camera rays alone (`cycles-matched`: a local term,
+  not a light) or also by S18's mirror and refraction rays (`cycles-whitted`: Trace returns the point's
+  local illumination), or occluded: the same times Cycles' ambient occlusion, which equals a uniform
+  world of radiance I_a reflected with albedo k_a O_d (cosine-weighted visible fraction), seen by every
+  ray but a diffuse one (`cycles`: ambient already stands for inter-reflected light, and gathering it
+  again would count it twice).
 
 All values are constants taken from the scene description: these graphs are built per render.
 """
@@ -25,6 +28,7 @@ All values are constants taken from the scene description: these graphs are buil
 from __future__ import annotations
 
 import math
+from enum import StrEnum
 
 import bpy
 
@@ -41,15 +45,30 @@ SUN_FACTOR = math.pi  # undoes the BSDF's 1/pi
 AO_DISTANCE = 1.0e3  # far enough to stand for a uniform world around the whole scene
 
 
+class Ambient(StrEnum):
+    """What the ambient emission (I_a k_a O_d, and k_i with it) is, and which rays see it."""
+
+    LOCAL = "local"  # the slides' local term of the pixel (S3): camera rays only
+    TRACED = "traced"  # also what S18's Trace returns: camera rays, and singular (mirror, refraction) rays
+    OCCLUDED = "occluded"  # times ambient occlusion, a uniform world reflected: every ray but a diffuse one
+
+
 def bsdf_material(
-    name: str, m: Material, ambient, options: Options, occluded_ambient: bool, compensate: Light | None = None
+    name: str,
+    m: Material,
+    ambient,
+    options: Options,
+    kind: Ambient,
+    compensate: Light | None = None,
+    traced_bounces: int = 0,
 ) -> bpy.types.Material:
     """Diffuse + Glossy + ambient and intrinsic emission, each omitted when its term is off or zero.
 
     `compensate` is for engines without light node trees (EEVEE): each lobe is lit in white, turned into
     a colour (Shader to RGB, EEVEE only) and scaled by its colour times what the light's tree would
     apply (4 pi^2 d^2 f_at (-L.D)^p, or pi for a sun), exact for that one light. (Scaling the BSDF
-    colours instead does not work: EEVEE clamps them to 1.)"""
+    colours instead does not work: EEVEE clamps them to 1.) `traced_bounces`: for TRACED ambient, the
+    render's bounce limit (S18's depth - 1)."""
     mat = new_material(name)
     tree = mat.node_tree
     g = Graph(tree)
@@ -91,7 +110,7 @@ def bsdf_material(
     glow = lit
     if options.ambient and m.ka > 0:
         ambient_term = g.scale(g.vmul(tuple(ambient), Od), m.ka, label="I_a k_a O_d (S3)")
-        if occluded_ambient:
+        if kind == Ambient.OCCLUDED:
             ao = g.node("ShaderNodeAmbientOcclusion", "occlusion", samples=1, only_local=False)  # 1 ray a sample
             g.feed(ao.inputs["Distance"], AO_DISTANCE)
             ambient_term = g.scale(ambient_term, ao.outputs["AO"], label="occluded ambient")
@@ -101,9 +120,7 @@ def bsdf_material(
     if not is_constant(glow, ZERO):
         emission = g.node("ShaderNodeEmission", "ambient + intrinsic (+ lit lobes)")
         g.feed(emission.inputs["Color"], glow)
-        # Ambient stands for light already inter-reflected: diffuse rays must not gather it again.
-        diffuse_ray = g.node("ShaderNodeLightPath", "Light Path").outputs["Is Diffuse Ray"]
-        g.feed(emission.inputs["Strength"], g.math("SUBTRACT", 1.0, diffuse_ray, label="not a diffuse ray"))
+        g.feed(emission.inputs["Strength"], _seen(g, kind, traced_bounces))
         shaders.append(emission.outputs[0])
     surface = shaders[0] if shaders else None
     for extra in shaders[1:]:
@@ -131,6 +148,21 @@ def counterpart(g: Graph, model: ReflectionModel, params: dict) -> bpy.types.Nod
     for name, value in c.inputs(params).items():
         g.feed(node.inputs[name], value)
     return node
+
+
+def _seen(g: Graph, kind: Ambient, traced_bounces: int):
+    """1 for the rays that see the ambient emission, else 0 (`Ambient`)."""
+    path = g.node("ShaderNodeLightPath", "Light Path")
+    if kind == Ambient.OCCLUDED:  # ambient stands for light already inter-reflected: not gathered again
+        return g.math("SUBTRACT", 1.0, path.outputs["Is Diffuse Ray"], label="not a diffuse ray")
+    camera = path.outputs["Is Camera Ray"]
+    if kind == Ambient.LOCAL:
+        return camera
+    # Cycles adds the emission where a ray beyond its last bounce lands (Ray Depth traced_bounces + 1),
+    # a level that S18, which stops at its depth, never shades.
+    within = g.math("LESS_THAN", path.outputs["Ray Depth"], traced_bounces + 0.5, label="a level S18 traces")
+    singular = g.mul(path.outputs["Is Singular Ray"], within, label="mirror or refraction ray")
+    return g.math("ADD", camera, singular, label="camera or S18's ray")  # the flags never overlap
 
 
 def _light_gain(g: Graph, light: Light, options: Options):

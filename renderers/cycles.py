@@ -23,6 +23,7 @@ from ..addon.build import BuildSpec, Materials, Spheres
 from ..core import illumination, metrics
 from ..core.scene import Scene
 from ..nodes import primitive
+from ..nodes.bsdf import Ambient
 from . import cycles_settings
 from .cycles_settings import (
     PROBE_SAMPLES,
@@ -162,7 +163,7 @@ def render_cycles(
     spp: int | None = None,
     depth: int = 4,
     shadows: bool = True,
-    occluded: bool = True,
+    ambient: Ambient = Ambient.OCCLUDED,
     settings: dict | None = None,
     rmse: float | None = None,
     defines: dict | None = None,
@@ -170,13 +171,14 @@ def render_cycles(
 ):
     """Render `desc` with term-matched materials; returns a renderers.Result. With `settings` (a whole
     settings dict) or `spp`, one render of exactly that; else stopped by noise at RMSE `rmse` (default
-    cycles_settings.TARGET_RMSE). `defines`: settings on top of the derived ones that make the path what
+    cycles_settings.TARGET_RMSE). `ambient`: what the ambient emission is and which rays see it
+    (nodes/bsdf.py `Ambient`). `defines`: settings on top of the derived ones that make the path what
     it is (WHITTED_CYCLES). `spheres`: analytic (Cycles' own sphere primitive wherever no ray can start
     inside the sphere, nodes/primitive.py) or tessellated (every sphere its segments x rings mesh)."""
     refuse(conflict([k for k, v in (("spp", spp), ("rmse", rmse)) if v is not None]))
     start = time.perf_counter()
     scene = build.scratch_scene()
-    spec = BuildSpec(materials=Materials.BSDF, occluded_ambient=occluded, spheres=Spheres(spheres))
+    spec = BuildSpec(materials=Materials.BSDF, ambient=ambient, traced_bounces=depth, spheres=Spheres(spheres))
     coll = build.build_scene(desc, scene, spec)
     objects = [o for o in coll.objects if o.type == "MESH"]
     objects.sort(key=lambda o: o.pass_index)  # the builder numbered them in description order
@@ -195,7 +197,7 @@ def render_cycles(
     record = {
         "engine": "CYCLES",
         "shadows": shadows,
-        "ambient": "occluded" if occluded else "constant",
+        "ambient": ambient.value,
         "filter_width": scene.cycles.filter_width,
         "spheres": spec.spheres.value,
         "sphere_primitives": [o.name for o in objects if primitive.MODIFIER in o.modifiers],  # as built
@@ -209,26 +211,28 @@ def path_traced(
     desc: Scene, spp: int | None = None, depth: int = 4, rmse: float | None = None, spheres: str = Spheres.ANALYTIC
 ) -> Result:
     """Path traced: term-matched lights and BSDFs, shadows, `depth` bounces, occluded ambient."""
-    return render_cycles(desc, spp=spp, depth=depth, shadows=True, occluded=True, rmse=rmse, spheres=spheres)
+    return render_cycles(desc, spp=spp, depth=depth, shadows=True, ambient=Ambient.OCCLUDED, rmse=rmse, spheres=spheres)
 
 
 def matched(desc: Scene, spp: int | None = None, rmse: float | None = None, spheres: str = Spheres.ANALYTIC) -> Result:
-    """The local model's own terms in Cycles: direct light only, no shadows, constant ambient."""
-    return render_cycles(desc, spp=spp, depth=0, shadows=False, occluded=False, rmse=rmse, spheres=spheres)
+    """The local model's own terms in Cycles: direct light only, no shadows, the constant ambient a term
+    of the object's own pixels (camera rays only)."""
+    return render_cycles(desc, spp=spp, depth=0, shadows=False, ambient=Ambient.LOCAL, rmse=rmse, spheres=spheres)
 
 
 def whitted(
     desc: Scene, depth: int = 1, spp: int | None = None, rmse: float | None = None, spheres: str = Spheres.ANALYTIC
 ) -> Result:
-    """S18's counterpart in Cycles: the term-matched lights and BSDFs, shadows, constant ambient, k_r a
-    perfect mirror and k_t a perfect refraction at ior; only mirror and refraction rays bounce, at most
-    depth - 1 times, since Whitted's depth counts the primary level (docs/whitted.md)."""
+    """S18's counterpart in Cycles: the term-matched lights and BSDFs, shadows, constant ambient (seen by
+    camera rays and by the mirror and refraction rays of the levels S18 traces), k_r a perfect mirror and
+    k_t a perfect refraction at ior; only mirror and refraction rays bounce, at most depth - 1 times,
+    since Whitted's depth counts the primary level (docs/whitted.md)."""
     result = render_cycles(
         desc,
         spp=spp,
         depth=depth - 1,
         shadows=True,
-        occluded=False,
+        ambient=Ambient.TRACED,
         rmse=rmse,
         defines=WHITTED_CYCLES,
         spheres=spheres,

@@ -38,6 +38,9 @@ class Counterpart:
     exact: bool | Callable[[dict], bool] = False  # or, for the parameters, whether it is exact there
     note: str = ""
     blender: tuple[tuple[int, int], ...] = ()  # the versions whose kernel it is exact on; () for every one
+    # The registered model and its parameters whose own BRDF the node computes at these parameters, where not
+    # exact (a test's expected value: that model's numpy); None: this model's own, where it is exact
+    twin: Callable[[dict], tuple[str, dict]] | None = None
 
     def is_exact(self, params: dict, blender: tuple[int, ...] | None = None) -> bool:
         """Exact at these parameters, on Blender `blender` (major, minor, ...) where given."""
@@ -48,7 +51,8 @@ class Counterpart:
     @classmethod
     def glossy(cls, distribution: str, roughness: Callable[[dict], float], note: str, exact=False) -> Counterpart:
         """Cycles' Glossy BSDF with this microfacet distribution ("BECKMANN", "GGX"); `roughness` maps the
-        material's parameters to its Roughness input (Cycles squares it into alpha)."""
+        material's parameters to its Roughness input (Cycles squares it into alpha). Its twin is the
+        microfacet model of that distribution (beckmann, ggx) at that roughness and F0 = 1: no Fresnel."""
         return cls(
             "ShaderNodeBsdfGlossy",
             "glossy",
@@ -56,6 +60,7 @@ class Counterpart:
             {"distribution": distribution},
             exact,
             note,
+            twin=lambda params: (distribution.lower(), {"roughness": roughness(params), "f0": 1.0}),
         )
 
 

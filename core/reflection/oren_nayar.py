@@ -111,6 +111,7 @@ MODEL = ReflectionModel(
         cycles_roughness,
         note="Cycles' Diffuse BSDF at r = B / A: the same backscatter shape, energy normalised, plus"
         " multiple scattering and Fujii's darkening where t < 0",
+        twin=lambda params: ("oren-nayar-cycles", {"diffuse_roughness": cycles_roughness(params)["Roughness"]}),
     ),
     presets=(
         SphereRow(
