@@ -41,12 +41,16 @@ from .result import Result
 SAMPLE_COUNT = "Debug Sample Count"  # Cycles' samples per pixel, over the render's sample setting
 
 
-def configure(scene: bpy.types.Scene, settings: dict, filter_width: float) -> None:
-    """The emission path's exact output settings, then `settings` on scene.cycles."""
+def configure(scene: bpy.types.Scene, settings: dict) -> None:
+    """The emission path's exact output settings, then `settings` on scene.cycles.
+
+    Cycles' box filter ignores its width (renders at 0.01, 1 and 1.5 px are bit-identical): one sample
+    lies at the pixel centre, more spread uniformly over the pixel. The width set is what the samples
+    cover, as the record states it: 0.01 for one sample, the pixel (1.0) for more."""
     configure_emission_path(scene)  # passes, EXR output, Standard view, transparent film
     for key, value in settings.items():
         setattr(scene.cycles, key, value)
-    scene.cycles.filter_width = filter_width
+    scene.cycles.filter_width = 0.01 if settings["samples"] == 1 else 1.0
     scene.view_layers[0].cycles.pass_debug_sample_count = settings.get("use_adaptive_sampling", False)
     scene.render.use_persistent_data = True
 
@@ -110,7 +114,7 @@ def until_noise(scene: bpy.types.Scene, objects, desc: Scene, depth: int, target
         for h in (0, 1):
             seed = 2 * r + h
             settings = fixed(base, PROBE_SAMPLES, seed) if r == 0 else adaptive(base, threshold, seed)
-            configure(scene, settings, 0.01)
+            configure(scene, settings)
             with progress_samples() as taken:
                 passes, render = render_passes(scene, objects, normalize=False)
             seconds += render
@@ -190,7 +194,7 @@ def render_cycles(
         rgba, passes, seconds, chosen = until_noise(scene, objects, desc, depth, target, defines or {})
     else:
         chosen = settings or {**derived_settings(desc, depth, spp), **(defines or {})}
-        configure(scene, chosen, 0.01)  # 1 sample: the pixel centre; more spread over the pixel (box, any width)
+        configure(scene, chosen)
         passes, seconds = render_passes(scene, objects, normalize=False)
         rgba = post_process(passes.pop("rgba"), passes["Depth"], desc)
     passes.pop("rgba", None)
@@ -198,7 +202,8 @@ def render_cycles(
         "engine": "CYCLES",
         "shadows": shadows,
         "ambient": ambient.value,
-        "filter_width": scene.cycles.filter_width,
+        "pixel_filter": scene.cycles.pixel_filter_type,
+        "filter_width": scene.cycles.filter_width,  # 0.01: one sample at the pixel centre; 1.0: over the pixel
         "spheres": spec.spheres.value,
         "sphere_primitives": [o.name for o in objects if primitive.MODIFIER in o.modifiers],  # as built
         "blender": bpy.app.version_string,

@@ -66,7 +66,7 @@ def white_furnace(desc: Scene, spp: int = 256) -> Result:
     built = time.perf_counter() - start
     images, seconds = [], 0.0
     for seed in (0, 1):
-        configure(scene, {**settings, "seed": seed}, 1.0)  # a box over the pixel, as Cycles samples it anyway
+        configure(scene, {**settings, "seed": seed})
         passes, took = render_passes(scene, objects, normalize=False)
         images.append(passes.pop("rgba"))
         seconds += took

@@ -91,6 +91,20 @@ def test_the_matched_glossy_path_converges_to_the_local_model(bpy):
     assert rmse[256] < 0.5 * rmse[16], rmse
 
 
+@pytest.mark.parametrize(("spp", "width"), [(1, 0.01), (16, 1.0)])
+def test_the_record_says_what_the_pixel_filter_was(bpy, spp, width):
+    """Cycles' box filter ignores its width: one sample lies at the pixel centre, more spread over the
+    pixel. The record says so: 0.01 at one sample, a box of the pixel at more (outline alpha 12/16 at 16)."""
+    desc = presets.get("rgb").scene((64, 32))
+    result = RENDERERS["cycles-matched"].run(desc, spp=spp)
+    assert (result.settings["pixel_filter"], result.settings["filter_width"]) == ("BOX", pytest.approx(width))
+    alpha = result.rgba[..., 3]
+    partial = (alpha > 0) & (alpha < 1)
+    assert partial.any() == (spp > 1)  # samples over the pixel cover an outline pixel in part
+    if spp == 1:
+        np.testing.assert_array_equal(alpha, reference.render(desc)[..., 3])  # the centre's coverage
+
+
 @pytest.mark.parametrize("depth", [1, 2, 3])
 def test_whitteds_mirror_and_glass_see_the_ambient_of_each_level_they_trace(bpy, depth):
     """`cycles-whitted` with the F5 preset's ambient on (highlights off: a Beckmann lobe in Cycles): S18's
