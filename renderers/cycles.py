@@ -23,6 +23,7 @@ from ..addon.build import BuildSpec, Materials, Spheres
 from ..core import illumination, metrics
 from ..core.scene import Scene
 from ..nodes import primitive
+from ..nodes.bsdf import Ambient
 from . import cycles_settings
 from .cycles_settings import (
     PROBE_SAMPLES,
@@ -40,12 +41,16 @@ from .result import Result
 SAMPLE_COUNT = "Debug Sample Count"  # Cycles' samples per pixel, over the render's sample setting
 
 
-def configure(scene: bpy.types.Scene, settings: dict, filter_width: float) -> None:
-    """The emission path's exact output settings, then `settings` on scene.cycles."""
+def configure(scene: bpy.types.Scene, settings: dict) -> None:
+    """The emission path's exact output settings, then `settings` on scene.cycles.
+
+    Cycles' box filter ignores its width (renders at 0.01, 1 and 1.5 px are bit-identical): one sample
+    lies at the pixel centre, more spread uniformly over the pixel. The width set is what the samples
+    cover, as the record states it: 0.01 for one sample, the pixel (1.0) for more."""
     configure_emission_path(scene)  # passes, EXR output, Standard view, transparent film
     for key, value in settings.items():
         setattr(scene.cycles, key, value)
-    scene.cycles.filter_width = filter_width
+    scene.cycles.filter_width = 0.01 if settings["samples"] == 1 else 1.0
     scene.view_layers[0].cycles.pass_debug_sample_count = settings.get("use_adaptive_sampling", False)
     scene.render.use_persistent_data = True
 
@@ -109,7 +114,7 @@ def until_noise(scene: bpy.types.Scene, objects, desc: Scene, depth: int, target
         for h in (0, 1):
             seed = 2 * r + h
             settings = fixed(base, PROBE_SAMPLES, seed) if r == 0 else adaptive(base, threshold, seed)
-            configure(scene, settings, 0.01)
+            configure(scene, settings)
             with progress_samples() as taken:
                 passes, render = render_passes(scene, objects, normalize=False)
             seconds += render
@@ -162,7 +167,7 @@ def render_cycles(
     spp: int | None = None,
     depth: int = 4,
     shadows: bool = True,
-    occluded: bool = True,
+    ambient: Ambient = Ambient.OCCLUDED,
     settings: dict | None = None,
     rmse: float | None = None,
     defines: dict | None = None,
@@ -170,13 +175,14 @@ def render_cycles(
 ):
     """Render `desc` with term-matched materials; returns a renderers.Result. With `settings` (a whole
     settings dict) or `spp`, one render of exactly that; else stopped by noise at RMSE `rmse` (default
-    cycles_settings.TARGET_RMSE). `defines`: settings on top of the derived ones that make the path what
+    cycles_settings.TARGET_RMSE). `ambient`: what the ambient emission is and which rays see it
+    (nodes/bsdf.py `Ambient`). `defines`: settings on top of the derived ones that make the path what
     it is (WHITTED_CYCLES). `spheres`: analytic (Cycles' own sphere primitive wherever no ray can start
     inside the sphere, nodes/primitive.py) or tessellated (every sphere its segments x rings mesh)."""
     refuse(conflict([k for k, v in (("spp", spp), ("rmse", rmse)) if v is not None]))
     start = time.perf_counter()
     scene = build.scratch_scene()
-    spec = BuildSpec(materials=Materials.BSDF, occluded_ambient=occluded, spheres=Spheres(spheres))
+    spec = BuildSpec(materials=Materials.BSDF, ambient=ambient, traced_bounces=depth, spheres=Spheres(spheres))
     coll = build.build_scene(desc, scene, spec)
     objects = [o for o in coll.objects if o.type == "MESH"]
     objects.sort(key=lambda o: o.pass_index)  # the builder numbered them in description order
@@ -188,15 +194,16 @@ def render_cycles(
         rgba, passes, seconds, chosen = until_noise(scene, objects, desc, depth, target, defines or {})
     else:
         chosen = settings or {**derived_settings(desc, depth, spp), **(defines or {})}
-        configure(scene, chosen, 0.01)  # 1 sample: the pixel centre; more spread over the pixel (box, any width)
+        configure(scene, chosen)
         passes, seconds = render_passes(scene, objects, normalize=False)
         rgba = post_process(passes.pop("rgba"), passes["Depth"], desc)
     passes.pop("rgba", None)
     record = {
         "engine": "CYCLES",
         "shadows": shadows,
-        "ambient": "occluded" if occluded else "constant",
-        "filter_width": scene.cycles.filter_width,
+        "ambient": ambient.value,
+        "pixel_filter": scene.cycles.pixel_filter_type,
+        "filter_width": scene.cycles.filter_width,  # 0.01: one sample at the pixel centre; 1.0: over the pixel
         "spheres": spec.spheres.value,
         "sphere_primitives": [o.name for o in objects if primitive.MODIFIER in o.modifiers],  # as built
         "blender": bpy.app.version_string,
@@ -209,26 +216,28 @@ def path_traced(
     desc: Scene, spp: int | None = None, depth: int = 4, rmse: float | None = None, spheres: str = Spheres.ANALYTIC
 ) -> Result:
     """Path traced: term-matched lights and BSDFs, shadows, `depth` bounces, occluded ambient."""
-    return render_cycles(desc, spp=spp, depth=depth, shadows=True, occluded=True, rmse=rmse, spheres=spheres)
+    return render_cycles(desc, spp=spp, depth=depth, shadows=True, ambient=Ambient.OCCLUDED, rmse=rmse, spheres=spheres)
 
 
 def matched(desc: Scene, spp: int | None = None, rmse: float | None = None, spheres: str = Spheres.ANALYTIC) -> Result:
-    """The local model's own terms in Cycles: direct light only, no shadows, constant ambient."""
-    return render_cycles(desc, spp=spp, depth=0, shadows=False, occluded=False, rmse=rmse, spheres=spheres)
+    """The local model's own terms in Cycles: direct light only, no shadows, the constant ambient a term
+    of the object's own pixels (camera rays only)."""
+    return render_cycles(desc, spp=spp, depth=0, shadows=False, ambient=Ambient.LOCAL, rmse=rmse, spheres=spheres)
 
 
 def whitted(
     desc: Scene, depth: int = 1, spp: int | None = None, rmse: float | None = None, spheres: str = Spheres.ANALYTIC
 ) -> Result:
-    """S18's counterpart in Cycles: the term-matched lights and BSDFs, shadows, constant ambient, k_r a
-    perfect mirror and k_t a perfect refraction at ior; only mirror and refraction rays bounce, at most
-    depth - 1 times, since Whitted's depth counts the primary level (docs/whitted.md)."""
+    """S18's counterpart in Cycles: the term-matched lights and BSDFs, shadows, constant ambient (seen by
+    camera rays and by the mirror and refraction rays of the levels S18 traces), k_r a perfect mirror and
+    k_t a perfect refraction at ior; only mirror and refraction rays bounce, at most depth - 1 times,
+    since Whitted's depth counts the primary level (docs/whitted.md)."""
     result = render_cycles(
         desc,
         spp=spp,
         depth=depth - 1,
         shadows=True,
-        occluded=False,
+        ambient=Ambient.TRACED,
         rmse=rmse,
         defines=WHITTED_CYCLES,
         spheres=spheres,
