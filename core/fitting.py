@@ -9,9 +9,10 @@ direction), it minimises the relative residual
     r(q) = min over s of  sqrt( sum w (a - s b(q))^2 / sum w a^2 )
 
 of the source's term factor a (its k_s times pi f (N.L)) against the target's b at width q, the scale s
-(the target's k_s over the source's) solved in closed form, s = sum w a b / sum w b^2. The same residual
+(the target's k_s, the source's being in a) solved in closed form, s = sum w a b / sum w b^2. The same residual
 of the closed form's width is the measure of what that map leaves. The search is a grid in log q over
-the parameter's range, then golden-section search in the bracket of the grid's best.
+the range the target model declares (base.Width.search), then golden-section search in the bracket of the
+grid's best.
 """
 
 from __future__ import annotations
@@ -27,7 +28,6 @@ from .reflection import MODELS, translate
 
 INCIDENCE = (0.0, 20.0, 40.0, 60.0)  # degrees: the held lights the residual sums over
 NODES = (64, 128)
-SEARCH = {"n": (0.05, 1.0e5), "roughness": (0.01, 1.0), "ward_alpha": (0.005, 1.0)}  # where the fit looks
 GRID = 48
 
 
@@ -42,7 +42,7 @@ class Match:
 
     @property
     def width(self) -> float:
-        return self.params[translate.WIDTH[self.model]]
+        return self.params[MODELS[self.model].width.param]
 
 
 class Samples:
@@ -68,12 +68,10 @@ def residual(a: np.ndarray, b: np.ndarray, w: np.ndarray) -> tuple[float, float]
 
 
 def target_params(target: str, width: float, source: Lobe) -> dict:
-    """The target model's parameters at `width`: its other parameters at their defaults, but F0 from the
-    source where it has one (microfacet to microfacet) and 1 (no Fresnel) otherwise."""
-    params = {p.key: p.default for p in MODELS[target].params}
-    if "f0" in params:
-        params["f0"] = source.params.get("f0", 1.0)
-    params[translate.WIDTH[target]] = width
+    """The target model's parameters at `width`: those it shares with the source (microfacet to microfacet:
+    F0) the source's, the others at their defaults (F0 = 1: no Fresnel)."""
+    params = {p.key: source.params.get(p.key, p.default) for p in MODELS[target].params}
+    params[MODELS[target].width.param] = width
     return params
 
 
@@ -87,20 +85,21 @@ def measure(source: Lobe, target: str, width: float, samples: Samples, a: np.nda
 
 def closed(source: Lobe, target: str, samples: Samples | None = None) -> Match:
     """The closed-form map (translate.closed_form) and what it leaves."""
-    key = translate.WIDTH[source.model]
+    key = MODELS[source.model].width.param
     width = translate.closed_form(source.model, source.params[key], target)
     return measure(source, target, width, samples or Samples())
 
 
 def fit(source: Lobe, target: str, samples: Samples | None = None) -> Match:
     """The target's width of least residual against the source lobe (see the module docstring)."""
-    if target not in translate.WIDTH:
-        raise ValueError(f"{target!r} has no width to fit; models with one: {', '.join(translate.WIDTH)}")
+    widths = translate.widths()
+    if target not in widths:
+        raise ValueError(f"{target!r} has no width to fit; models with one: {', '.join(widths)}")
     samples = samples or Samples()
     a = samples.values(source)
     if not np.any(a > 0.0):
         raise ValueError(f"{source.model} reflects nothing over the fit's directions: no lobe to match")
-    lo, hi = SEARCH[translate.WIDTH[target]]
+    lo, hi = widths[target].search
     grid = np.geomspace(lo, hi, GRID)
     scores = [measure(source, target, float(q), samples, a).residual for q in grid]
     k = int(np.argmin(scores))
@@ -126,25 +125,22 @@ def fit(source: Lobe, target: str, samples: Samples | None = None) -> Match:
     return best if best.residual <= edge.residual else edge
 
 
-LADDER = ("phong", "blinn-phong", "beckmann", "ggx")  # Phong n <-> Blinn n' <-> Beckmann alpha <-> GGX alpha
-
-
 def table(sources: list[Lobe], targets: tuple[str, ...] | None = None) -> list[dict]:
-    """For each source lobe and each other model of `targets` (default: the ladder), the closed form's
-    width, scale and residual beside the fitted map's: one row each."""
+    """For each source lobe and each other model of `targets` (default: the ladder, translate.ladder), the
+    closed form's width, scale and residual beside the fitted map's: one row each."""
     samples, rows = Samples(), []
     for source in sources:
-        for target in targets or LADDER:
+        for target in targets or translate.ladder():
             if target == source.model:
                 continue
             c, f = closed(source, target, samples), fit(source, target, samples)
-            key = translate.WIDTH[source.model]
+            key = MODELS[source.model].width.param
             rows.append(
                 {
                     "source": source.model,
                     "source_width": source.params[key],
                     "target": target,
-                    "parameter": translate.WIDTH[target],
+                    "parameter": MODELS[target].width.param,
                     "closed": c.width,
                     "closed_scale": c.scale,
                     "closed_residual": c.residual,

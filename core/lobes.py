@@ -72,15 +72,15 @@ class Lobe:
 
 
 def matched_params(m, model: str) -> dict:
-    """`model`'s parameters for material `m` (core/scene.py Material): m's own where m uses it; for another
-    specular model with a width, the width the closed-form maps give for m's own (translate.closed_form),
-    F0 m's or 1 (no Fresnel); otherwise the model's defaults."""
+    """`model`'s parameters for material `m` (core/scene.py Material): those m has (its own models', and what
+    the two share, as F0 from microfacet to microfacet), the others at their defaults (F0 = 1: no Fresnel);
+    for another specular model with a width, the width the closed-form maps give for m's own
+    (translate.closed_form)."""
     own = {p.key: m.params.get(p.key, p.default) for p in MODELS[model].params}
-    if model in (m.diffuse, m.specular) or model not in translate.WIDTH or m.specular not in translate.WIDTH:
+    target, source = MODELS[model].width, MODELS[m.specular].width
+    if model in (m.diffuse, m.specular) or target is None or source is None:
         return own
-    own[translate.WIDTH[model]] = translate.closed_form(m.specular, m.params[translate.WIDTH[m.specular]], model)
-    if "f0" in own:
-        own["f0"] = m.params.get("f0", 1.0)
+    own[target.param] = translate.closed_form(m.specular, m.params[source.param], model)
     return own
 
 

@@ -368,26 +368,20 @@ SLIDES: dict[str, Preset] = {  # the lecture's scenes, in its order: the slide d
 
 
 def _ladder() -> SphereRow:
-    """One sphere per specular model at the highlight width of Phong's n = 20 (core/reflection/translate.py):
-    Phong, Blinn-Phong and its normalised form at the matched n', Beckmann at Walter's alpha for n', GGX at
-    Beckmann's half-maximum width."""
-    n = 20.0
-    blinn = translate.blinn_exponent(n)
-    alpha = translate.beckmann_alpha(blinn)
-    steps = (
-        ("Phong", {"specular": "phong", "n": n}),
-        ("Blinn", {"specular": "blinn-phong", "n": blinn}),
-        ("BlinnNorm", {"specular": "blinn-phong-normalized", "n": blinn}),
-        ("Beckmann", {"specular": "beckmann", "roughness": translate.roughness(alpha)}),
-        ("GGX", {"specular": "ggx", "roughness": translate.roughness(translate.ggx_alpha(alpha))}),
-    )
+    """One sphere per model of the ladder (translate.ladder), left to right, named by its short header: the
+    first at its width parameter's default, each other at the width the closed-form maps give for that."""
+    ladder = [reflection.MODELS[name] for name in translate.ladder()]
+    first = ladder[0]
+    start = next(p.default for p in first.params if p.key == first.width.param)
+    steps = [(first, start)] + [(m, translate.closed_form(first.name, start, m.name)) for m in ladder[1:]]
     return SphereRow(
         "model-ladder",
         "S5-S6; Blinn 1977; Walter et al. 2007",
         "Specular models at matched width",
-        "Phong -> Blinn-Phong -> normalised Blinn-Phong -> Beckmann -> GGX, each at Phong n = 20's highlight width",
-        tuple({"ka": 0.2, "kd": 0.3, "ks": 0.3, **values} for _, values in steps),
-        names=tuple(name for name, _ in steps),
+        " -> ".join(m.width.header for m in ladder)
+        + f", each at {first.width.header} {first.width.param} = {start:g}'s highlight width",
+        tuple({"ka": 0.2, "kd": 0.3, "ks": 0.3, "specular": m.name, m.width.param: w} for m, w in steps),
+        names=tuple(m.width.header for m in ladder),
     )
 
 

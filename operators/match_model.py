@@ -26,7 +26,7 @@ RENDERER = "reference"
 
 def width_models() -> list[str]:
     """The specular models a material can be matched with: those with a width to fit."""
-    return list(translate.WIDTH)
+    return list(translate.widths())
 
 
 class ILLUMINATION_LAB_OT_match_model(NeedsSlideMaterial, bpy.types.Operator):
@@ -45,11 +45,12 @@ class ILLUMINATION_LAB_OT_match_model(NeedsSlideMaterial, bpy.types.Operator):
 
     def execute(self, context):
         scene, mat = context.scene, active_material(context)
-        if self.model not in translate.WIDTH:
-            self.report({"ERROR"}, f"{self.model!r} has no width to fit; one of {', '.join(translate.WIDTH)}")
+        widths = translate.widths()
+        if self.model not in widths:
+            self.report({"ERROR"}, f"{self.model!r} has no width to fit; one of {', '.join(widths)}")
             return {"CANCELLED"}
         m = read_material(mat)
-        if m.ks <= 0.0 or m.specular not in translate.WIDTH:
+        if m.ks <= 0.0 or m.specular not in widths:
             self.report({"ERROR"}, f"{mat.name}: no specular lobe to match (k_s = {m.ks:g}, {m.specular})")
             return {"CANCELLED"}
         try:
@@ -73,7 +74,7 @@ class ILLUMINATION_LAB_OT_match_model(NeedsSlideMaterial, bpy.types.Operator):
         held = f", k_s held at 1 (the fit asks {ks:.3g})" if ks > 1.0 else ""
         self.report(
             {"INFO"},
-            f"{mat.name}: {self.model} {translate.WIDTH[self.model]} = {fit.width:.4g}, k_s = {new.ks:.4g}{held}; "
+            f"{mat.name}: {self.model} {widths[self.model].param} = {fit.width:.4g}, k_s = {new.ks:.4g}{held}; "
             f"residual {fit.residual:.4f} (closed form {closed.residual:.4f}) -> {paths['png']}",
         )
         return {"FINISHED"}
@@ -81,7 +82,7 @@ class ILLUMINATION_LAB_OT_match_model(NeedsSlideMaterial, bpy.types.Operator):
     def sheet(self, context, name, source, fit, closed, ks, desc, before, after):
         """Before, after, |before - after| with its figures, and the two lobes at the material's highlight."""
         figures = metrics.compare(before.rgba, after.rgba)
-        key, target = translate.WIDTH[source.model], translate.WIDTH[fit.model]
+        key, target = (translate.widths()[model].param for model in (source.model, fit.model))
         was = f"{source.model} {key} = {source.params[key]:.4g}"
         now = f"{fit.model} {target} = {fit.width:.4g}"
         renders = [

@@ -375,7 +375,7 @@ def picture_translate(args, argv) -> dict:
         ax.set_xscale("log")
         ax.set_yscale("log" if target == "blinn-phong" else "linear")
         ax.set_xlabel("Phong n", fontsize=8)
-        ax.set_ylabel(f"{target} {translate.WIDTH[target]}", fontsize=8)
+        ax.set_ylabel(f"{target} {translate.widths()[target].param}", fontsize=8)
         twin = ax.twinx()
         twin.plot(
             ns,

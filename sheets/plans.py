@@ -5,7 +5,7 @@
   + specular, + attenuation, + fog), so a difference column isolates what another renderer adds.
 - `sweep`: one preset with a material parameter set to each of several values on every material.
 - `model_sheet`: one preset with every sphere's specular model set to each model of the ladder in turn
-  (Phong -> Blinn-Phong -> normalised Blinn-Phong -> Beckmann -> GGX) at the width the closed-form maps
+  (translate.ladder: the models by the rungs they declare) at the width the closed-form maps
   give (core/reflection/translate.py): one column per model, one row per renderer, a difference column
   for each consecutive pair and a row of lobe plots.
 
@@ -211,16 +211,6 @@ def sweep(name: str, key: str, values: list, resolution, columns: list[Column]) 
     return Plan(f"sweep-{name}-{key}", f"Illumination Lab: {p.slide} {name}, {label} swept", rows, columns, notes)
 
 
-LADDER = ("phong", "blinn-phong", "blinn-phong-normalized", "beckmann", "ggx")  # issue 16's order
-HEADERS = {  # the models sheet's column titles: short, and in the sheet font's characters
-    "phong": "Phong",
-    "blinn-phong": "Blinn-Phong",
-    "blinn-phong-normalized": "Blinn-Phong normalised",
-    "beckmann": "Beckmann",
-    "ggx": "GGX",
-}
-
-
 def translated(desc: Scene, model: str) -> Scene:
     """`desc` with every material's specular model `model`, at the width the closed-form maps give for its
     own (core/lobes.py matched_params), its k_s kept."""
@@ -252,7 +242,8 @@ def model_sheet(name: str, resolution, columns: list[Column], desc: Scene | None
     the differences of consecutive models, and the lobe plots at the middle sphere's highlight."""
     p = presets.get(name) if desc is None else None
     desc = desc if desc is not None else p.scene(resolution)
-    scenes = tuple(translated(desc, model) for model in LADDER)
+    ladder = translate.ladder()
+    scenes = tuple(translated(desc, model) for model in ladder)
     slide = p.slide if p else "scene"
     rows = [
         Row(
@@ -267,8 +258,8 @@ def model_sheet(name: str, resolution, columns: list[Column], desc: Scene | None
         )
         for col in columns
     ]
-    headers = tuple(HEADERS[model] for model in LADDER)
-    pairs = tuple((c, c + 1) for c in range(len(LADDER) - 1))
+    headers = tuple(reflection.MODELS[model].width.header for model in ladder)
+    pairs = tuple((c, c + 1) for c in range(len(ladder) - 1))
     middle = len(desc.objects) // 2
     N, L, V = highlight(desc, middle)
 
@@ -276,14 +267,15 @@ def model_sheet(name: str, resolution, columns: list[Column], desc: Scene | None
         m = scenes[c].materials[desc.objects[middle].material]
         return Lobe(m.specular, dict(m.params), m.ks)
 
-    pictures = tuple(Picture(headers[c], (lobe(c),), N, L, V) for c in range(len(LADDER)))
+    pictures = tuple(Picture(headers[c], (lobe(c),), N, L, V) for c in range(len(ladder)))
     pictures += tuple(Picture(f"{headers[a]} / {headers[b]}", (lobe(a), lobe(b)), N, L, V) for a, b in pairs)
     source = desc.objects[middle]
     first = desc.materials[source.material]
-    key = translate.WIDTH[first.specular]
+    key = reflection.MODELS[first.specular].width.param
     widths = ", ".join(
-        f"{model} {translate.WIDTH[model]} = {translate.closed_form(first.specular, first.params[key], model):.4g}"
-        for model in LADDER
+        f"{model} {reflection.MODELS[model].width.param} = "
+        f"{translate.closed_form(first.specular, first.params[key], model):.4g}"
+        for model in ladder
     )
     notes = [
         f"Each column sets every material's specular model at the width the closed-form maps give for its own "

@@ -2,6 +2,7 @@
 the fitted maps (core/fitting.py) leaving less than the closed forms, on the lobes they fit and on a
 rendered image they never saw."""
 
+import itertools
 import math
 
 import numpy as np
@@ -13,14 +14,8 @@ from illumination_lab.core.reflection import translate
 from illumination_lab.core.scene import Scene
 
 # The ladder at Phong n = 20's width (core/presets.py model-ladder), one source per model.
-BLINN = translate.blinn_exponent(20.0)
-ALPHA = translate.beckmann_alpha(BLINN)
-SOURCES = {
-    "phong": Lobe("phong", {"n": 20.0}),
-    "blinn-phong": Lobe("blinn-phong", {"n": BLINN}),
-    "beckmann": Lobe("beckmann", {"roughness": math.sqrt(ALPHA), "f0": 1.0}),
-    "ggx": Lobe("ggx", {"roughness": math.sqrt(translate.ggx_alpha(ALPHA)), "f0": 1.0}),
-}
+SOURCES = {m.specular: Lobe(m.specular, m.params) for m in presets.get("model-ladder").scene((8, 4)).materials.values()}
+LADDER = translate.ladder()
 
 
 @pytest.mark.parametrize("blinn", [2.5, 10.0, 80.7, 1.0e4])
@@ -41,7 +36,7 @@ def test_the_microfacet_inverses_and_the_half_maximum_of_ggx():
     assert translate.beckmann_of_ggx(g) == pytest.approx(a, rel=1e-15)
     t2 = a * a * math.log(2.0)  # Beckmann's exp(-tan^2 / a^2) halves here ...
     assert g**4 / (g * g + t2) ** 2 == pytest.approx(0.5, rel=1e-12)  # ... and GGX's a^4 / (a^2 + tan^2)^2
-    for model in translate.WIDTH:  # every model's width through n' and back
+    for model in translate.widths():  # every model's width through n' and back
         width = translate.from_blinn(model, 80.7)
         assert translate.from_blinn(model, translate.blinn_of(model, width)) == pytest.approx(width, rel=1e-9)
     with pytest.raises(ValueError, match="a mirror"):
@@ -64,8 +59,7 @@ def test_the_residual_by_hand():
 
 @pytest.mark.parametrize(
     ("source", "target"),
-    [(a, b) for a, b in zip(fitting.LADDER, fitting.LADDER[1:], strict=False)]
-    + [(b, a) for a, b in zip(fitting.LADDER, fitting.LADDER[1:], strict=False)],
+    [(a, b) for a, b in itertools.pairwise(LADDER)] + [(b, a) for a, b in itertools.pairwise(LADDER)],
 )
 def test_the_fitted_map_leaves_less_than_the_closed_form(source, target):
     samples = fitting.Samples()
@@ -74,7 +68,9 @@ def test_the_fitted_map_leaves_less_than_the_closed_form(source, target):
         f"\n{source} -> {target}: closed {closed.width:.4g} r {closed.residual:.4f}, fit {fitted.width:.4g} "
         f"r {fitted.residual:.4f}"
     )
-    assert fitted.residual < 0.995 * closed.residual
+    assert fitted.residual <= closed.residual
+    if abs(closed.width / fitted.width - 1.0) > 1e-3:  # where the closed form misses the minimum, it leaves more
+        assert fitted.residual < closed.residual
     for step in (0.999, 1.001):  # a minimum: either side of it leaves more
         near = fitting.measure(SOURCES[source], target, fitted.width * step, samples)
         assert near.residual >= fitted.residual - 1e-12

@@ -12,7 +12,8 @@ import numpy as np
 import OpenImageIO as oiio
 import pytest
 
-from illumination_lab.core import exr, metrics, presets
+from illumination_lab.core import exr, metrics, presets, reflection
+from illumination_lab.core.reflection import translate
 from illumination_lab.core.scene import Scene
 from illumination_lab.sheets import layout, plans
 
@@ -31,11 +32,12 @@ def test_each_column_is_the_ladders_model_at_the_presets_matched_width():
     plan = plans.model_sheet("model-ladder", (160, 64), [plans.Column("reference"), plans.Column("nodes")])
     assert plan.width == 5 and plan.differences() == ((0, 1), (1, 2), (2, 3), (3, 4))
     own = [desc.materials[ob.material] for ob in desc.objects]
-    assert [m.specular for m in own] == list(plans.LADDER)
+    assert [m.specular for m in own] == list(translate.ladder())
     for c, want in enumerate(own):
         for r in range(2):
             scene, column, header = plan.cell(r, c)
-            assert column.renderer == ("reference", "nodes")[r] and header == plans.HEADERS[want.specular]
+            assert column.renderer == ("reference", "nodes")[r]
+            assert header == reflection.MODELS[want.specular].width.header
             for m in scene.materials.values():
                 assert (m.specular, m.ks, m.kd, m.ka) == (want.specular, want.ks, want.kd, want.ka)
                 for key, value in want.params.items():
@@ -47,9 +49,9 @@ def test_the_lobe_row_draws_each_model_at_the_middle_spheres_highlight():
     desc = presets.get("model-ladder").scene((160, 64))
     plan = plans.model_sheet("model-ladder", (160, 64), [plans.Column("reference")])
     assert [len(p.lobes) for p in plan.pictures] == [1] * 5 + [2] * 4
-    assert [p.lobes[0].model for p in plan.pictures[:5]] == list(plans.LADDER)
+    assert [p.lobes[0].model for p in plan.pictures[:5]] == list(translate.ladder())
     assert [(p.lobes[0].model, p.lobes[1].model) for p in plan.pictures[5:]] == list(
-        zip(plans.LADDER, plans.LADDER[1:], strict=False)
+        zip(translate.ladder(), translate.ladder()[1:], strict=False)
     )
     for picture in plan.pictures:
         N, L, V = (np.array(v) for v in (picture.N, picture.L, picture.V))
@@ -65,7 +67,7 @@ def test_the_sheet_as_a_user_runs_it(tmp_path):
     done = run("models", "--renderers", "reference", *SIZE, "--out", tmp_path, "--jobs", "1")
     assert done.returncode == 0, done.stderr
     record = json.loads((tmp_path / "models-model-ladder.json").read_text())
-    assert record["headers"] == [plans.HEADERS[m] for m in plans.LADDER]
+    assert record["headers"] == [reflection.MODELS[m].width.header for m in translate.ladder()]
     assert record["pairs"] == [[0, 1], [1, 2], [2, 3], [3, 4]]
     renders = {cell["column"]: exr.read(tmp_path / cell["render"]) for cell in record["cells"]}
     assert len(renders) == 5

@@ -1,12 +1,16 @@
 """Reflection models are units: a model defined here, registered with one call, is chosen by a material
 and rendered by every path that reads the registry (the gate, numpy, the live groups, the constant
-graphs, Cycles' counterpart), with its own parameter as a socket, without touching another file."""
+graphs, Cycles' counterpart), with its own parameter as a socket, and compared by every feature that reads
+its declared width (Match With Model, the fit, the closed-form maps, the ladder, the models sheet, the
+lobes, the energy audit), without touching another file."""
 
 import numpy as np
 import pytest
 
-from illumination_lab.core import parameters, presets, reference, reflection
-from illumination_lab.core.reflection.base import Counterpart, ReflectionModel
+from illumination_lab.core import energy, fitting, lobes, parameters, presets, reference, reflection
+from illumination_lab.core.camera import view_vectors
+from illumination_lab.core.reflection import translate
+from illumination_lab.core.reflection.base import Counterpart, ReflectionModel, Width
 from illumination_lab.core.scene import Material, Scene, SceneError
 from illumination_lab.renderers.registry import RENDERERS
 from support import assert_within_bound, render_live
@@ -206,3 +210,85 @@ def test_a_counterpart_says_where_it_is_exact():
     oren_nayar = reflection.MODELS["oren-nayar-cycles"].counterpart  # its multiple scattering is 5.0's
     assert oren_nayar.is_exact({}, (5, 0, 1)) and oren_nayar.is_exact({})
     assert not oren_nayar.is_exact({}, (4, 2, 0)) and not oren_nayar.is_exact({}, (5, 3, 0))
+
+
+# -- compared as the built-in models are: every feature reads the width the model declares ----------------
+
+# A second model of the test's own, with a width: w (R.V)^m, Phong's lobe scaled, declaring the width of
+# (R.V)^m as Phong's does (the closed-form maps' own functions), a header and the last rung. (One model for
+# both would do, but the panel's switch in place to a model of two parameters fails its bound check, a
+# defect of the switch outside the comparison: a model of one parameter each keeps them apart.)
+SHARPNESS = parameters.Param("test_exponent", "Test Exponent m", 1.0, 0.0, 1.0e4, "Sharpness of the test lobe")
+
+
+def sharp_numpy(d, colour, params):
+    return colour * np.power(d.RV, params["test_exponent"]) * 0.5 * d.lit
+
+
+def sharp_nodes(g, d, colour, params):
+    return g.scale(colour, g.mul(g.mul(g.math("POWER", d.RV, params["test_exponent"]), 0.5), d.lit))
+
+
+SHARP = ReflectionModel(
+    name="test-sharp",
+    term="specular",
+    title="(R·V)^m / 2",
+    source="this test",
+    params=(SHARPNESS,),
+    numpy=sharp_numpy,
+    nodes=sharp_nodes,
+    counterpart=Counterpart("ShaderNodeBsdfGlossy", "glossy", lambda p: {"Roughness": 0.5}),
+    width=Width("test_exponent", translate.blinn_exponent, translate.phong_exponent, (0.05, 1.0e4), "Test", 99),
+)
+
+
+@pytest.fixture
+def sharp():
+    reflection.register(SHARP)
+    yield SHARP
+    reflection.unregister(SHARP.name)
+
+
+PHONG_20 = lobes.Lobe("phong", {"n": 20.0}, 0.8)  # the slides' T4 left sphere: k_s 0.8 (R.V)^20
+
+
+def test_the_fit_and_the_closed_form_match_phong_with_the_new_model(sharp):
+    """0.8 (R.V)^20 is k_s (R.V)^m / 2 at m = 20, k_s = 1.6: the fit finds that, leaving nothing, and the closed
+    form returns m = 20 through n' and back; its table has the new model's row."""
+    fit = fitting.fit(PHONG_20, "test-sharp")
+    assert fit.params == {"test_exponent": pytest.approx(20.0, rel=1e-6)}
+    assert fit.scale == pytest.approx(0.8 / 0.5, rel=1e-6) and fit.residual < 1e-6
+    assert translate.closed_form("phong", 20.0, "test-sharp") == pytest.approx(20.0, rel=1e-12)
+    rows = fitting.table([PHONG_20])
+    assert [r["target"] for r in rows][-1] == "test-sharp" and rows[-1]["parameter"] == "test_exponent"
+
+
+def test_the_ladder_the_models_sheet_and_the_lobes_take_the_new_model(sharp):
+    from illumination_lab.sheets import plans
+
+    assert translate.ladder()[-1] == "test-sharp" and "test-sharp" in translate.widths()
+    row = presets._ladder()  # the ladder preset as it would be built with the model registered
+    assert row.names[-1] == "Test" and row.materials[-1]["test_exponent"] == pytest.approx(20.0, rel=1e-12)
+    plan = plans.model_sheet("phong-n", (64, 32), [plans.Column("reference")])
+    assert plan.headers[-1] == "Test" and plan.pictures[len(translate.ladder()) - 1].title == "Test"
+    desc = presets.get("phong-n").scene((64, 32))
+    own = {k: m.params["n"] for k, m in desc.materials.items()}
+    translated = plan.cell(0, len(translate.ladder()) - 1)[0]  # each material at its own n's width
+    assert {m.specular for m in translated.materials.values()} == {"test-sharp"}
+    assert {k: m.params["test_exponent"] for k, m in translated.materials.items()} == pytest.approx(own, rel=1e-12)
+    (lobe,) = lobes.material_lobes(desc.materials["left"], ("test-sharp",))
+    assert (lobe.weight, lobe.params) == (0.8, {"test_exponent": pytest.approx(20.0, rel=1e-12)})
+
+
+def test_the_energy_audit_reads_the_new_models_albedo(sharp):
+    """The white furnace of (R.V)^m / 2: within 30 degrees of the normal its albedo is Phong's 2 / (m + 1)
+    times 1/2 (tests/test_energy.py's closed form), up to the lobe's part below the horizon, at least 60
+    degrees from its peak: (1/2)^m over at most 2 pi / pi, 2e-6 at m = 20."""
+    material = Material(kd=0.0, ks=1.0, specular="test-sharp", test_exponent=20.0)
+    desc = energy.furnace_scene(material)
+    rgba, error = energy.furnace(desc)
+    g = reference.geometry(desc)
+    mu = np.sum(g["N"] * view_vectors(desc.camera, g["P"])[0], axis=-1)
+    near = (g["index"] == 0) & (mu > np.cos(np.radians(25.0)))
+    assert near.sum() > 100
+    np.testing.assert_allclose(rgba[near, :3], 0.5 * 2.0 / 21.0, atol=error + 2e-6 + 1e-7)

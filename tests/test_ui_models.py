@@ -148,7 +148,7 @@ def test_compare_models_builds_the_models_sheet_of_the_active_scene(bpy, out):
     assert bpy.ops.illumination_lab.compare_models() == {"FINISHED"}
     stem = bpy.path.clean_name(scene.name)
     record = json.loads((out / "sheets" / f"models-{stem}.json").read_text())
-    assert record["headers"] == [plans.HEADERS[m] for m in plans.LADDER]
+    assert record["headers"] == [MODELS[m].width.header for m in translate.ladder()]
     assert [(c["a"], c["b"]) for c in record["comparisons"]] == list(
         zip(record["headers"], record["headers"][1:], strict=False)
     )
@@ -196,7 +196,7 @@ def test_the_image_editors_panel_and_the_match_menu(bpy, out):
     labels = draw(panels.IMAGE_PT_illumination_lab, ctx).labels()
     assert labels[0] == "pixel (64, 30), geometry from the reference:" and any("N.L" in t for t in labels)
     menu = draw(panels.ILLUMINATION_LAB_MT_match, ctx)
-    assert menu.operators() == [("illumination_lab.match_model", {"model": m}) for m in translate.WIDTH]
+    assert menu.operators() == [("illumination_lab.match_model", {"model": m}) for m in translate.widths()]
     assert panels.draw_image_menu in bpy.types.IMAGE_MT_image._dyn_ui_initialize()
 
 

@@ -60,6 +60,24 @@ class Counterpart:
 
 
 @dataclass(frozen=True)
+class Width:
+    """How a specular model's highlight width is compared with other models' (core/reflection/translate.py,
+    core/fitting.py, core/lobes.py, the models sheet, Match With Model, the ladder preset).
+
+    The common currency is the Blinn exponent n' of (N.H)^n': `to_blinn` takes the width parameter there,
+    `from_blinn` back, so any two models with a width map onto each other.
+    """
+
+    param: str  # the key of the parameter that sets the width
+    to_blinn: Callable[[float], float]  # the parameter's value -> n'
+    from_blinn: Callable[[float], float]  # n' -> the parameter's value
+    search: tuple[float, float]  # where the fit looks (a grid in log, so both > 0)
+    header: str  # a short name: the models sheet's column title, the ladder sphere's name
+    rung: int | None = None  # its place in the ladder of matched widths (ascending); None: not on it
+    mirror: bool = False  # whether 0 is a mirror's delta lobe, which has no n'
+
+
+@dataclass(frozen=True)
 class SphereRow:
     """A preset of spheres side by side (left to right) under one point light, by default the slides' at
     (2, 2, 2), as the slides' tables T2-T5 are: core/presets.py turns it into a scene (three spheres as
@@ -88,3 +106,4 @@ class ReflectionModel:
     nodes: Callable  # (graph, directions, colour, params {key: socket or constant}) -> colour operand
     counterpart: Counterpart
     presets: tuple[SphereRow, ...] = ()
+    width: Width | None = None  # a specular model whose highlight has a width to match

@@ -13,6 +13,7 @@ import numpy as np
 
 from .base import Counterpart, ReflectionModel
 from .microfacet import F0, ROUGHNESS, cook_torrance, cook_torrance_nodes
+from .translate import beckmann_width
 
 CUT = 0.39  # alpha^2 tan^2 below which Cycles takes Lambda = 0 (a > 1/sqrt(0.39) = 1.601)
 C2_MIN = 1.0e-12  # the least cos^2(theta_m) in D: exp(-1/(C2_MIN alpha^2)) is 0 there anyway, in float32 too
@@ -58,6 +59,7 @@ MODEL = ReflectionModel(
     params=(ROUGHNESS, F0),
     numpy=numpy,
     nodes=nodes,
+    width=beckmann_width("Beckmann", rung=4),
     counterpart=Counterpart.glossy(
         "BECKMANN",
         lambda params: params["roughness"],

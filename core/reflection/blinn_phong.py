@@ -11,7 +11,7 @@ al. (2007) match to the microfacet distribution (N.H)^n: alpha = sqrt(2 / (n + 2
 import numpy as np
 
 from .base import EXPONENT, Counterpart, ReflectionModel, SphereRow
-from .translate import beckmann_roughness, blinn_exponent
+from .translate import beckmann_roughness, blinn_exponent, blinn_width
 
 
 def numpy(d, colour, params):
@@ -34,6 +34,7 @@ MODEL = ReflectionModel(
     params=(EXPONENT,),
     numpy=numpy,
     nodes=nodes,
+    width=blinn_width("Blinn-Phong", rung=2),
     counterpart=Counterpart.glossy(
         "BECKMANN",
         lambda params: beckmann_roughness(params["n"]),

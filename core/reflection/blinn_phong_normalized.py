@@ -15,7 +15,7 @@ Cycles' counterpart is the Beckmann lobe Walter et al. (2007) match to (N.H)^n, 
 import numpy as np
 
 from .base import EXPONENT, Counterpart, ReflectionModel
-from .translate import beckmann_roughness
+from .translate import beckmann_roughness, blinn_width
 
 
 def numpy(d, colour, params):
@@ -38,6 +38,7 @@ MODEL = ReflectionModel(
     params=(EXPONENT,),
     numpy=numpy,
     nodes=nodes,
+    width=blinn_width("Blinn-Phong normalised", rung=3),
     counterpart=Counterpart.glossy(
         "BECKMANN",
         lambda params: beckmann_roughness(params["n"]),

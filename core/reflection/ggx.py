@@ -17,7 +17,7 @@ import numpy as np
 
 from .base import Counterpart, ReflectionModel, SphereRow
 from .microfacet import F0, ROUGHNESS, cook_torrance, cook_torrance_nodes
-from .translate import ggx_alpha, roughness
+from .translate import ggx_alpha, ggx_width, roughness
 
 
 def distribution(a2, NH):
@@ -60,6 +60,7 @@ MODEL = ReflectionModel(
     params=(ROUGHNESS, F0),
     numpy=numpy,
     nodes=nodes,
+    width=ggx_width("GGX", rung=5),
     counterpart=Counterpart.glossy(
         "GGX",
         lambda params: params["roughness"],

@@ -10,7 +10,7 @@ is higher: that difference is what the comparison shows.
 import numpy as np
 
 from .base import EXPONENT, Counterpart, ReflectionModel, SphereRow
-from .translate import beckmann_roughness, blinn_exponent
+from .translate import beckmann_roughness, blinn_exponent, phong_width
 
 
 def numpy(d, colour, params):
@@ -30,6 +30,7 @@ MODEL = ReflectionModel(
     params=(EXPONENT,),
     numpy=numpy,
     nodes=nodes,
+    width=phong_width("Phong", rung=1),
     counterpart=Counterpart.glossy(
         "BECKMANN",
         lambda params: beckmann_roughness(blinn_exponent(params["n"])),

@@ -13,7 +13,7 @@ Phong's half-width in the plane of incidence), alpha = sqrt(2 / (n' + 2)) as for
 import numpy as np
 
 from .base import EXPONENT, Counterpart, ReflectionModel
-from .translate import beckmann_roughness, blinn_exponent
+from .translate import beckmann_roughness, blinn_exponent, phong_width
 
 
 def numpy(d, colour, params):
@@ -36,6 +36,7 @@ MODEL = ReflectionModel(
     params=(EXPONENT,),
     numpy=numpy,
     nodes=nodes,
+    width=phong_width("Phong normalised"),
     counterpart=Counterpart.glossy(
         "BECKMANN",
         lambda params: beckmann_roughness(blinn_exponent(params["n"])),

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import math
 
+from .base import Width
+
 
 def beckmann_roughness(n: float) -> float:
     """Cycles' Roughness input of the Beckmann lobe that stands for a Blinn lobe (N.H)^n: alpha =
@@ -74,49 +76,85 @@ def beckmann_of_ggx(alpha: float) -> float:
     return alpha / GGX_PER_BECKMANN
 
 
-# Each specular model's width parameter, and its width as a Blinn exponent and back. Ward's alpha is
-# Beckmann's: the same Gaussian of slopes exp(-tan^2 / alpha^2) (core/reflection/ward.py).
-WIDTH = {
-    "phong": "n",
-    "blinn-phong": "n",
-    "phong-normalized": "n",
-    "blinn-phong-normalized": "n",
-    "beckmann": "roughness",
-    "ggx": "roughness",
-    "ward": "ward_alpha",
-}
+# The widths the model files declare (base.Width): the exponent of the Phong family, in R.V or in N.H,
+# and the microfacet lobes' roughness r or Ward's alpha. Ward's alpha is Beckmann's: the same Gaussian of
+# slopes exp(-tan^2 / alpha^2) (core/reflection/ward.py).
+EXPONENT_SEARCH = (0.05, 1.0e5)
+
+
+def phong_width(header: str, rung: int | None = None) -> Width:
+    """The width of (R.V)^n: its n, through blinn_exponent."""
+    return Width("n", blinn_exponent, phong_exponent, EXPONENT_SEARCH, header, rung)
+
+
+def blinn_width(header: str, rung: int | None = None) -> Width:
+    """The width of (N.H)^n: its n is n'."""
+    return Width("n", float, float, EXPONENT_SEARCH, header, rung)
+
+
+def beckmann_width(header: str, rung: int | None = None) -> Width:
+    """The width of Beckmann's lobe at Cycles' roughness r (alpha = r^2), through Walter et al.'s match."""
+    return Width(
+        "roughness",
+        lambda r: blinn_of_beckmann(r * r),
+        lambda n: roughness(beckmann_alpha(n)),
+        (0.01, 1.0),
+        header,
+        rung,
+        mirror=True,
+    )
+
+
+def ggx_width(header: str, rung: int | None = None) -> Width:
+    """The width of GGX's lobe at roughness r: Beckmann's of the same half-maximum width (ggx_alpha)."""
+    return Width(
+        "roughness",
+        lambda r: blinn_of_beckmann(beckmann_of_ggx(r * r)),
+        lambda n: roughness(ggx_alpha(beckmann_alpha(n))),
+        (0.01, 1.0),
+        header,
+        rung,
+        mirror=True,
+    )
+
+
+def ward_width(header: str, rung: int | None = None) -> Width:
+    """The width of Ward's lobe at its own alpha, Beckmann's alpha (no squaring: not Cycles' roughness)."""
+    return Width("ward_alpha", blinn_of_beckmann, beckmann_alpha, (0.005, 1.0), header, rung, mirror=True)
+
+
+def widths() -> dict[str, Width]:
+    """The registered models that declare a width, in registry order: those Match and the fit offer."""
+    from . import MODELS  # here, not above: the registry imports the model files, which import this module
+
+    return {name: m.width for name, m in MODELS.items() if m.width is not None}
+
+
+def ladder() -> tuple[str, ...]:
+    """The models on the ladder of matched widths, in their rungs' order: the models sheet's columns, the fit's
+    table, the model-ladder preset's spheres."""
+    on = {name: w.rung for name, w in widths().items() if w.rung is not None}
+    return tuple(sorted(on, key=on.get))
+
+
+def _width(model: str) -> Width:
+    known = widths()
+    if model not in known:
+        raise ValueError(f"{model!r} has no width to translate; models with one: {', '.join(known)}")
+    return known[model]
 
 
 def blinn_of(model: str, value: float) -> float:
     """The Blinn exponent n' of `model`'s width parameter at `value`."""
-    if model in ("beckmann", "ggx", "ward") and value <= 0.0:
-        raise ValueError(f"{model} at {WIDTH[model]} = {value:g} is a mirror: it has no exponent to translate")
-    if model in ("phong", "phong-normalized"):
-        return blinn_exponent(value)
-    if model in ("blinn-phong", "blinn-phong-normalized"):
-        return value
-    if model == "beckmann":
-        return blinn_of_beckmann(value * value)
-    if model == "ggx":
-        return blinn_of_beckmann(beckmann_of_ggx(value * value))
-    if model == "ward":
-        return blinn_of_beckmann(value)
-    raise ValueError(f"{model!r} has no width to translate; models with one: {', '.join(WIDTH)}")
+    width = _width(model)
+    if width.mirror and value <= 0.0:
+        raise ValueError(f"{model} at {width.param} = {value:g} is a mirror: it has no exponent to translate")
+    return width.to_blinn(value)
 
 
 def from_blinn(model: str, blinn: float) -> float:
     """`model`'s width parameter for the Blinn exponent n'."""
-    if model in ("phong", "phong-normalized"):
-        return phong_exponent(blinn)
-    if model in ("blinn-phong", "blinn-phong-normalized"):
-        return blinn
-    if model == "beckmann":
-        return roughness(beckmann_alpha(blinn))
-    if model == "ggx":
-        return roughness(ggx_alpha(beckmann_alpha(blinn)))
-    if model == "ward":
-        return beckmann_alpha(blinn)
-    raise ValueError(f"{model!r} has no width to translate; models with one: {', '.join(WIDTH)}")
+    return _width(model).from_blinn(blinn)
 
 
 def closed_form(source: str, value: float, target: str) -> float:

@@ -24,6 +24,7 @@ from ..fold import ZERO, is_constant
 from ..parameters import Param
 from .base import Counterpart, ReflectionModel
 from .microfacet import ALPHA2_MIN, COS_MIN
+from .translate import ward_width
 
 ALPHA = Param(
     "ward_alpha",
@@ -73,6 +74,7 @@ MODEL = ReflectionModel(
     params=(ALPHA,),
     numpy=numpy,
     nodes=nodes,
+    width=ward_width("Ward"),
     counterpart=Counterpart.glossy(
         "BECKMANN",
         lambda params: params["ward_alpha"] ** 0.5,
