@@ -62,7 +62,7 @@ class ILLUMINATION_LAB_OT_match_model(NeedsSlideMaterial, bpy.types.Operator):
             bpy.ops.illumination_lab.set_reflection_model(term="specular", model=self.model)
             new = read_material(mat)
             new.params.update(fit.params)
-            ks = m.ks * fit.scale
+            ks = fit.scale  # the source lobe carries its k_s: s is the target's k_s itself
             new.ks = min(ks, 1.0)
             write_material(mat, new)
             after_desc = description(scene)

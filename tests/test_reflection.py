@@ -292,3 +292,25 @@ def test_the_energy_audit_reads_the_new_models_albedo(sharp):
     near = (g["index"] == 0) & (mu > np.cos(np.radians(25.0)))
     assert near.sum() > 100
     np.testing.assert_allclose(rgba[near, :3], 0.5 * 2.0 / 21.0, atol=error + 2e-6 + 1e-7)
+
+
+def test_match_with_model_offers_and_fits_the_new_model(bpy, sharp, tmp_path, monkeypatch):
+    """The Match menu lists it; the operator gives the active material (T5's left: k_s 0.4 (R.V)^5) the
+    width m = 5 and the k_s of the same lobe, k_s / 2 = 0.4: k_s = 0.8."""
+    from recording import context, draw
+
+    from illumination_lab.addon import build, preferences
+    from illumination_lab.nodes.material import read_material
+    from illumination_lab.ui import panels
+
+    monkeypatch.setattr(preferences, "output_folder", lambda context=None: tmp_path)
+    bpy.ops.illumination_lab.build_slide_scene(preset="phong-ks", width=64, height=32)
+    scene = bpy.data.scenes[build.LAB_SCENE]
+    scene.view_layers[0].objects.active = scene.objects["Left"]
+    scene.view_layers[0].update()
+    menu = draw(panels.ILLUMINATION_LAB_MT_match, context(scene, scene.objects["Left"]))
+    assert ("illumination_lab.match_model", {"model": "test-sharp"}) in menu.operators()
+    assert bpy.ops.illumination_lab.match_model(model="test-sharp") == {"FINISHED"}
+    after = read_material(scene.objects["Left"].active_material)
+    assert after.specular == "test-sharp" and after.ks == pytest.approx(0.4 / 0.5, rel=1e-5)
+    assert after.params["test_exponent"] == pytest.approx(5.0, rel=1e-5)

@@ -125,7 +125,7 @@ def test_match_with_model_sets_the_fitted_width_and_opens_the_residual_sheet(bpy
     after = read_material(scene.objects["Left"].active_material)
     fit = fitting.fit(lobes.Lobe("phong", {"n": 20.0}, before.ks), "ggx")
     assert after.specular == "ggx" and after.params["roughness"] == pytest.approx(fit.width, rel=1e-6)
-    assert after.ks == pytest.approx(min(1.0, before.ks * fit.scale), rel=1e-6)
+    assert after.ks == pytest.approx(min(1.0, fit.scale), rel=1e-6)
     assert read_material(scene.objects["Centre"].active_material).specular == "phong"  # only the active one
     record = json.loads(next((out / "sheets").glob("*-match-*-ggx.json")).read_text())
     assert record["fit"]["residual"] < record["closed"]["residual"]
