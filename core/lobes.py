@@ -96,6 +96,30 @@ def material_lobes(m, models: tuple[str, ...] = ()) -> list[Lobe]:
     return [Lobe(name, matched_params(m, name), weight[MODELS[name].term]) for name in models]
 
 
+def half_maximum(lobe: Lobe) -> float:
+    """The lobe's half-maximum width at normal incidence, radians: the light along N, the viewer swept in a
+    plane through N, the angle from N (the mirror direction, the peak) at which the value first falls to
+    half of its value there, by bisection to 1e-12 rad (between the last sample of a 0.5-degree scan above
+    half and the first below). The width the closed-form maps match for the Phong family."""
+    N = L = np.array([0.0, 0.0, 1.0])
+
+    def value(a: float) -> float:
+        return float(lobe.value(N, L, np.array([math.sin(a), 0.0, math.cos(a)])))
+
+    half = 0.5 * value(0.0)
+    if not half > 0.0:
+        raise ValueError(f"{lobe.title} reflects nothing at normal incidence: it has no half maximum")
+    step = math.radians(0.5)
+    hi = next((k * step for k in range(1, 180) if value(k * step) < half), None)
+    if hi is None:
+        raise ValueError(f"{lobe.title} stays above half its peak to the horizon")
+    lo = hi - step
+    while hi - lo > 1e-12:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if value(mid) >= half else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
 def unit(v) -> np.ndarray:
     v = np.asarray(v, float)
     n = np.linalg.norm(v)

@@ -3,11 +3,13 @@ built here from the angles by hand, in a tilted frame; the 3D lobe's mesh is clo
 at its value; the figure draws exactly those values."""
 
 import math
+import re
 
 import numpy as np
 import pytest
 
-from illumination_lab.core import lobes
+from illumination_lab.core import lobes, presets
+from illumination_lab.core.lobes import Lobe
 from illumination_lab.core.reflection import MODELS
 from illumination_lab.core.reflection.directions import Directions
 from support import TILT
@@ -121,3 +123,21 @@ def test_light_along_the_normal_takes_the_viewers_plane():
     frame = lobes.tangent_frame(N, N, N)  # both along N: any tangent, still a right-handed frame
     np.testing.assert_allclose(frame @ frame.T, np.eye(3), atol=1e-12)
     assert np.linalg.det(frame) == pytest.approx(1.0)
+
+
+def test_the_ladder_states_the_half_maximum_widths_its_spheres_have():
+    """Each model-ladder sphere's lobe at normal incidence, sampled every 0.001 degrees from the peak: the
+    half-maximum lies between the last sample at or above half and the first below, so their midpoint is
+    within 0.0005 degrees of it; the summary states it to 0.1 degrees (rounding: 0.05 at most)."""
+    p = presets.get("model-ladder")
+    stated = [float(x) for x in re.findall(r"(\d+\.\d)°", p.summary)]
+    a = np.radians(np.arange(0.0, 90.0, 0.001))
+    V = np.stack([np.sin(a), np.zeros_like(a), np.cos(a)], axis=-1)
+    measured = []
+    for m in (p.scene((8, 4)).materials[ob.material] for ob in p.scene((8, 4)).objects):
+        values = Lobe(m.specular, m.params).value(np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.0, 1.0]), V)
+        k = int(np.argmax(values < 0.5 * values[0]))
+        measured.append(math.degrees(0.5 * (a[k - 1] + a[k])))
+    print("half-maximum widths", [f"{w:.3f}" for w in measured], "stated", stated)
+    assert stated == pytest.approx(measured, abs=0.05 + 0.0005)
+    assert max(measured) - min(measured) > 0.5  # the microfacet lobes are not at Phong's 15.0 degrees
