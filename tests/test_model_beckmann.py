@@ -1,24 +1,21 @@
 """Beckmann Cook-Torrance (core/reflection/beckmann.py): the papers' formulas at hand-picked directions,
-reciprocity, energy, nodes against numpy within the derived bound, and Cycles' Glossy BSDF (Beckmann) as
-its exact counterpart, rendered."""
+its own edge cases, and Cycles' Metallic BSDF as Schlick times its lobe; the shared properties
+(reciprocity, energy, nodes against numpy, the exact Glossy counterpart) run in tests/test_model_harness.py."""
 
 import math
 
 import numpy as np
 import pytest
 
-from illumination_lab.core.energy import albedo_and_error
 from illumination_lab.core.reflection import beckmann
 from illumination_lab.renderers.passes import render_passes
 from illumination_lab.renderers.registry import RENDERERS
 from support import (
     RIM_LIGHT,
     assert_exact_in_cycles,
-    assert_within_bound,
     direction,
     factor,
     metallic_instead_of_glossy,
-    render_live,
     three_spheres,
 )
 
@@ -99,42 +96,6 @@ def test_grazing_view_and_the_horizon_stay_finite():
     assert all(np.isfinite(views))
     horizon = np.array([1.0, 0.0, 0.0])
     assert factor(MODEL, horizon, horizon, params) == 0.0
-
-
-def test_reciprocity():
-    rng = np.random.default_rng(11)
-    L = direction(rng.uniform(0.0, 1.55, 500), rng.uniform(0.0, 2 * np.pi, 500))
-    V = direction(rng.uniform(0.0, 1.55, 500), rng.uniform(0.0, 2 * np.pi, 500))
-    for params in ({"roughness": 0.3, "f0": 1.0}, {"roughness": 0.8, "f0": 0.04}):
-        np.testing.assert_allclose(
-            factor(MODEL, L, V, params) / L[:, 2], factor(MODEL, V, L, params) / V[:, 2], rtol=1e-10
-        )
-
-
-@pytest.mark.parametrize("r", [0.3, 0.5, 0.8, 1.0])
-def test_directional_albedo_is_at_most_one(r):
-    """pbrt's energy test, E(V) <= 1.01 at every angle, F = 1; error: the change from the half-resolution grid."""
-    for theta_v in (0.0, 0.5, 1.0, 1.3, 1.5):
-        value, error = albedo_and_error(MODEL, {"roughness": r, "f0": 1.0}, theta_v)
-        assert error < 1e-3, (r, theta_v, value, error)
-        assert value + error <= 1.01, (r, theta_v, value, error)
-
-
-def test_nodes_match_numpy_within_the_derived_bound(bpy):
-    params = [{"roughness": 0.3, "f0": 1.0}, {"roughness": 0.55, "f0": 0.04}, {"roughness": 0.9, "f0": 0.5}]
-    desc = three_spheres("beckmann", params, Os=[(1.0, 1.0, 1.0), (0.9, 0.6, 0.3), (0.2, 0.5, 1.0)])
-    for result in (RENDERERS["nodes"].run(desc), render_live(desc)):
-        assert_within_bound(result)
-
-
-def test_cycles_glossy_beckmann_is_the_exact_counterpart(bpy):
-    """One sample at each pixel centre under a point light, direct light only, F0 = 1 (bounds.cycles_bound)."""
-    params = [{"roughness": r, "f0": 1.0} for r in (0.3, 0.45, 0.8)]
-    desc = three_spheres("beckmann", params, Os=[(1.0, 1.0, 1.0), (0.9, 0.6, 0.3), (1.0, 1.0, 1.0)], size=(256, 128))
-    result = RENDERERS["cycles-matched"].run(desc, spp=1)
-    measured = assert_exact_in_cycles(desc, result.passes, result.rgba)
-    assert measured["pixels"] > 8000 and measured["peak"] > 5.0
-    assert measured["share"] < 0.5, measured
 
 
 def test_cycles_metallic_f82_with_a_white_tint_is_schlick_times_the_beckmann_lobe(bpy):

@@ -1,7 +1,8 @@
 """The energy-normalised Blinn-Phong BRDF f = (n + 8) / (8 pi) (N.H)^n (Akenine-Möller et al., Real-Time
-Rendering), entering as pi f (N.L): hand values from the formula, reciprocity, the directional albedo
-(which the approximate normalisation lets exceed 1), the node graphs against numpy on Blender's passes,
-the edge cases and the Cycles counterpart."""
+Rendering), entering as pi f (N.L): hand values from the formula, the directional albedo (which the
+approximate normalisation lets exceed 1), the node graphs against numpy on Blender's passes at its own
+exponents, the edge cases and the Cycles counterpart; the shared properties run in
+tests/test_model_harness.py."""
 
 import itertools
 import math
@@ -66,18 +67,6 @@ def brdf(L, V, n):
     N = np.broadcast_to([0.0, 0.0, 1.0], L.shape)
     nl = L[..., 2:3]
     return MODEL.numpy(Directions(N, L, V), COLOUR, {"n": n}) / (math.pi * np.where(nl > 0.0, nl, 1.0))
-
-
-@pytest.mark.parametrize("n", [0.0, 1.0, 7.5, 100.0])
-def test_reciprocity(n):
-    """f(L, V) = f(V, L): H is symmetric in L and V, and so is the domain N.L > 0, N.V > 0. Over 4000
-    random pairs, a quarter with both above the surface; pairs with one below give 0 both ways."""
-    rng = np.random.default_rng(14)
-    L, V = (v / np.linalg.norm(v, axis=-1, keepdims=True) for v in rng.normal(size=(2, 4000, 3)))
-    forward, backward = brdf(L, V, n), brdf(V, L, n)
-    np.testing.assert_allclose(forward, backward, rtol=1e-12, atol=0.0)
-    both = (L[:, 2] > 0) & (V[:, 2] > 0)
-    assert (forward[~both] == 0.0).all() and (forward[both] > 0.0).any()
 
 
 def normal_incidence(n):

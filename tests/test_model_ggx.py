@@ -1,6 +1,6 @@
-"""GGX Cook-Torrance (core/reflection/ggx.py): the papers' formulas at hand-picked directions, reciprocity,
-energy, nodes against numpy within the derived bound, and Cycles' Glossy BSDF (GGX) as its exact
-counterpart, rendered."""
+"""GGX Cook-Torrance (core/reflection/ggx.py): the papers' formulas at hand-picked directions, its own edge
+cases, Cycles' Metallic BSDF as Schlick times its lobe, and its preset's tails; the shared properties
+(reciprocity, energy, nodes against numpy, the exact Glossy counterpart) run in tests/test_model_harness.py."""
 
 import math
 
@@ -15,11 +15,9 @@ from illumination_lab.renderers.registry import RENDERERS
 from support import (
     RIM_LIGHT,
     assert_exact_in_cycles,
-    assert_within_bound,
     direction,
     factor,
     metallic_instead_of_glossy,
-    render_live,
     three_spheres,
 )
 
@@ -101,56 +99,15 @@ def test_grazing_view_and_the_horizon_stay_finite():
     assert factor(MODEL, horizon, horizon, params) == 0.0
 
 
-def test_reciprocity():
-    rng = np.random.default_rng(7)
-    L = direction(rng.uniform(0.0, 1.55, 500), rng.uniform(0.0, 2 * np.pi, 500))
-    V = direction(rng.uniform(0.0, 1.55, 500), rng.uniform(0.0, 2 * np.pi, 500))
-    for params in ({"roughness": 0.3, "f0": 1.0}, {"roughness": 0.8, "f0": 0.04}):
-        f_lv = factor(MODEL, L, V, params) / L[:, 2]  # f = (pi f N.L) / (pi N.L), pi cancels
-        f_vl = factor(MODEL, V, L, params) / V[:, 2]
-        np.testing.assert_allclose(f_lv, f_vl, rtol=1e-10)
-
-
 def test_the_albedo_integrator_gives_lambert_one():
     for theta_v in (0.0, 1.0, 1.5):
         value, error = albedo_and_error(lambert.MODEL, {}, theta_v)
         assert abs(value - 1.0) < 1e-6 and error < 1e-5
 
 
-@pytest.mark.parametrize("r", [0.3, 0.5, 0.8, 1.0])
-def test_directional_albedo_is_at_most_one(r):
-    """pbrt's energy test: E(V) <= 1.01 at every angle, F = 1 (Fresnel only lowers it); single scattering
-    loses energy at large roughness (no multiple scattering), so E falls below 1 there."""
-    for theta_v in (0.0, 0.5, 1.0, 1.3, 1.5):
-        value, error = albedo_and_error(MODEL, {"roughness": r, "f0": 1.0}, theta_v)
-        assert error < 1e-3, (r, theta_v, value, error)
-        assert value + error <= 1.01, (r, theta_v, value, error)
-    assert albedo_and_error(MODEL, {"roughness": 0.3, "f0": 1.0}, 0.0)[0] > 0.97  # nearly a mirror
-
-
 def ggx_scene(size=(96, 48)):
     params = [{"roughness": 0.3, "f0": 1.0}, {"roughness": 0.5, "f0": 0.04}, {"roughness": 0.9, "f0": 0.5}]
     return three_spheres("ggx", params, Os=[(1.0, 1.0, 1.0), (0.9, 0.6, 0.3), (0.2, 0.5, 1.0)], size=size)
-
-
-def test_nodes_match_numpy_within_the_derived_bound(bpy):
-    desc = ggx_scene()
-    for result in (RENDERERS["nodes"].run(desc), render_live(desc)):
-        assert_within_bound(result)
-    group = bpy.data.node_groups["IL Point Light [lambert + ggx]"]
-    assert {"Roughness r", "Fresnel F0"} <= {s.name for s in group.interface.items_tree if s.in_out == "INPUT"}
-
-
-def test_cycles_glossy_ggx_is_the_exact_counterpart(bpy):
-    """One sample at each pixel centre under a point light, direct light only: Cycles' Glossy BSDF (GGX,
-    roughness r) equals pi D G / (4 N.V) k_s O_s I_L on the render's own points, within the float32 bound
-    (bounds.cycles_bound), at F0 = 1."""
-    params = [{"roughness": r, "f0": 1.0} for r in (0.25, 0.4, 0.7)]
-    desc = three_spheres("ggx", params, Os=[(1.0, 1.0, 1.0), (0.9, 0.6, 0.3), (1.0, 1.0, 1.0)], size=(256, 128))
-    result = RENDERERS["cycles-matched"].run(desc, spp=1)
-    measured = assert_exact_in_cycles(desc, result.passes, result.rgba)
-    assert measured["pixels"] > 8000 and measured["peak"] > 10.0  # r = 0.25: 1 / (4 alpha^2) ~ 16 at the peak
-    assert measured["share"] < 0.5, measured
 
 
 def test_cycles_metallic_f82_with_a_white_tint_is_schlick_times_the_same_lobe(bpy):

@@ -1,7 +1,7 @@
 """Oren-Nayar as published (core/reflection/oren_nayar.py): the paper's formula in its own angles, worked
 out here, at configurations covering every branch; sigma = 0 is Lambert exactly, in numpy and in the
-rendered node graphs; reciprocity; the energy it loses, reported; the node graphs within the derived
-bound of numpy on Blender's passes; and its Cycles counterpart, exact at sigma = 0 and brighter above."""
+rendered node graphs; the energy it loses, reported; and its Cycles counterpart, exact at sigma = 0 and
+brighter above. The shared properties run in tests/test_model_harness.py."""
 
 import math
 
@@ -16,7 +16,6 @@ from illumination_lab.renderers.registry import RENDERERS
 from support import (
     CONFIGURATIONS,
     DEG,
-    assert_within_bound,
     random_directions,
     render_live,
 )
@@ -69,17 +68,6 @@ def test_a_view_below_the_horizon_continues_the_horizon():
     assert above[0] > paper(ti, 0.0, 0.0, 0.6) + 0.1  # the backscatter term, tan(50°) strong
 
 
-def test_reciprocity():
-    """f(L, V) = f(V, L): the term over N.L is symmetric in L and V (where both are lit and seen)."""
-    d, swapped = random_directions()
-    both = (d.NL[..., 0] > 1e-3) & (d.NV[..., 0] > 1e-3)
-    for sigma in (0.3, 0.6, 1.2):
-        f = MODEL.numpy(d, np.ones(3), {"sigma": sigma})[both, 0] / d.NL[both, 0]
-        g = MODEL.numpy(swapped, np.ones(3), {"sigma": sigma})[both, 0] / swapped.NL[both, 0]
-        np.testing.assert_allclose(f, g, rtol=1e-12)
-    assert both.sum() > 400
-
-
 def test_directional_albedo_the_published_model_loses():
     """The qualitative model is not energy normalised. At V = N its backscatter term is 0 (t = 0), so
     E = A exactly, which the integration reproduces to 1e-12. Elsewhere E stays below pbrt's 1.01 but is
@@ -114,12 +102,6 @@ def test_the_preset_shows_the_flattening():
     img, index = reference.render(desc), reference.geometry(desc)["index"]
     flatness = [np.percentile(img[index == k, 0], 10) / img[index == k, 0].max() for k in range(3)]
     assert flatness[0] < 0.4 < 0.5 < flatness[1] < 0.6 < 0.7 < flatness[2]
-
-
-@pytest.mark.parametrize("graphs", ["constant", "live"])
-def test_the_node_graphs_render_numpy_within_the_derived_bound(bpy, graphs):
-    result = RENDERERS["nodes"].run(scene(), graphs=graphs)
-    assert assert_within_bound(result) < 0.5
 
 
 def test_sigma_zero_renders_as_lambert_exactly(bpy):

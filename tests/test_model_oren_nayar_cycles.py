@@ -1,8 +1,8 @@
 """The Oren-Nayar of Blender 5.0's Diffuse BSDF (core/reflection/oren_nayar_cycles.py): hand values from
 the papers' formulas (Fujii's improved Oren-Nayar, EON's multiple scattering with the exact E_FON), worked
-out here in their own angles; Lambert below r = 1e-5; reciprocity; directional albedo within 1 % of 1 for
-white (energy preserving); the node graphs within the derived bound of numpy on Blender's passes; Cycles'
-own Diffuse BSDF equal to it within the bound derived for the term-matched path; EEVEE's finding."""
+out here in their own angles; Lambert below r = 1e-5; directional albedo within 1 % of 1 for white (energy
+preserving); Cycles' own Diffuse BSDF equal to it within the bound derived for the term-matched path;
+EEVEE's finding. The shared properties run in tests/test_model_harness.py."""
 
 import math
 
@@ -15,7 +15,7 @@ from illumination_lab.core.reflection import lambert, oren_nayar_cycles
 from illumination_lab.core.scene import Scene
 from illumination_lab.renderers import eevee
 from illumination_lab.renderers.registry import RENDERERS
-from support import CONFIGURATIONS, DEG, assert_within_bound, random_directions
+from support import CONFIGURATIONS, DEG, random_directions
 from support import directions_at as directions
 
 MODEL = oren_nayar_cycles.MODEL
@@ -77,16 +77,6 @@ def test_below_1e_5_it_is_lambert_exactly_and_from_there_oren_nayar():
     assert 0.0 < np.abs(rough - lambert.numpy(d, colour, {})).max() < 1e-4  # continuous, not identical
 
 
-def test_reciprocity():
-    d, swapped = random_directions()
-    both = (d.NL[..., 0] > 1e-3) & (d.NV[..., 0] > 1e-3)
-    colour = np.array([0.9, 0.5, 0.2])
-    for r in (0.25, 0.5, 1.0):
-        f = MODEL.numpy(d, colour, {"diffuse_roughness": r})[both] / d.NL[both]
-        g = MODEL.numpy(swapped, colour, {"diffuse_roughness": r})[both] / swapped.NL[both]
-        np.testing.assert_allclose(f, g, rtol=1e-12)
-
-
 def test_directional_albedo_of_white_is_one():
     """pbrt's energy test, E(V) <= 1.01, over angles and roughnesses; for white E is 1 to the integration
     error (core/energy.py: below 2e-5), the multiple scattering restoring exactly what Fujii's single
@@ -113,12 +103,6 @@ def scene(res=(128, 64), roughness=(0.0, 0.5, 1.0), Od=(0.9, 0.5, 0.2)) -> Scene
     for m, r in zip(desc.materials.values(), roughness, strict=True):
         m.diffuse, m.params, m.Od = "oren-nayar-cycles", {"diffuse_roughness": r, "n": m.params["n"]}, Od
     return Scene.from_dict(desc.to_dict())  # through the gate
-
-
-@pytest.mark.parametrize("graphs", ["constant", "live"])
-def test_the_node_graphs_render_numpy_within_the_derived_bound(bpy, graphs):
-    result = RENDERERS["nodes"].run(scene(), graphs=graphs)
-    assert assert_within_bound(result) < 0.5
 
 
 def test_cycles_diffuse_bsdf_is_this_model_within_the_derived_bound(bpy):

@@ -1,6 +1,7 @@
 """The energy-normalised Phong BRDF f = (n + 2) / (2 pi) (R.V)^n (Lafortune and Willems 1994; Lewis 1994),
-entering as pi f (N.L): hand values from the formula, reciprocity, the directional albedo, the node graphs
-against numpy on Blender's passes, the edge cases and the Cycles counterpart."""
+entering as pi f (N.L): hand values from the formula, the directional albedo, the node graphs against
+numpy on Blender's passes at its own exponents, the edge cases and the Cycles counterpart; the shared
+properties run in tests/test_model_harness.py."""
 
 import itertools
 import math
@@ -59,19 +60,6 @@ def brdf(L, V, n):
 def directions(rng, count):
     v = rng.normal(size=(count, 3))
     return v / np.linalg.norm(v, axis=-1, keepdims=True)
-
-
-@pytest.mark.parametrize("n", [0.0, 1.0, 7.5, 100.0])
-def test_reciprocity(n):
-    """f(L, V) = f(V, L): R.V = 2 (N.L)(N.V) - L.V is symmetric, and so is the domain N.L > 0, N.V > 0.
-    Over 4000 random pairs, a quarter with both above the surface; pairs with one below must give 0 both
-    ways."""
-    rng = np.random.default_rng(14)
-    L, V = directions(rng, 4000), directions(rng, 4000)
-    forward, backward = brdf(L, V, n), brdf(V, L, n)
-    np.testing.assert_allclose(forward, backward, rtol=1e-12, atol=0.0)
-    both = (L[:, 2] > 0) & (V[:, 2] > 0)
-    assert (forward[~both] == 0.0).all() and (forward[both] > 0.0).any()
 
 
 THETAS = (0.0, 30.0, 60.0, 80.0, 89.0)

@@ -182,24 +182,6 @@ def test_the_panel_switches_a_materials_model_and_the_render_follows(bpy, regist
     assert_within_bound(result)
 
 
-@pytest.mark.parametrize("name", list(reflection.MODELS))
-def test_every_registered_model_renders_within_the_derived_bound_in_both_graphs(bpy, name):
-    """A safety net over the registry: each model, on every sphere of a row under the slides' light (two
-    parameter values where it has one), through the constant graphs and the live groups."""
-    model = reflection.MODELS[name]
-    desc = presets.get("phong-ks").scene((96, 48))
-    desc.options.saturation = "none"
-    for k, m in enumerate(desc.materials.values()):
-        swapped = m.with_models(**{model.term: name})
-        for p in model.params:  # spread each parameter over its range, away from its ends
-            swapped.params[p.key] = p.min + (p.max - p.min) * (0.2 + 0.3 * k) if p.max < 1e3 else p.default * (k + 1)
-        desc.materials = {**desc.materials, list(desc.materials)[k]: swapped}
-    desc = Scene.from_dict(desc.to_dict())
-    assert {getattr(m, model.term) for m in desc.materials.values()} == {name}
-    for graphs in ("constant", "live"):
-        assert_within_bound(RENDERERS["nodes"].run(desc, graphs=graphs))
-
-
 def test_a_counterpart_says_where_it_is_exact():
     """The Glossy BSDF has no Fresnel: Beckmann's and GGX's counterparts are exact at F0 = 1 only."""
     for name in ("beckmann", "ggx"):

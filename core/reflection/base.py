@@ -107,3 +107,6 @@ class ReflectionModel:
     counterpart: Counterpart
     presets: tuple[SphereRow, ...] = ()
     width: Width | None = None  # a specular model whose highlight has a width to match
+    # What its term claims as a BRDF's pi f (N.L) (tests/test_model_harness.py checks both either way):
+    reciprocal: bool = True  # f(L, V) = f(V, L); the slides' (R.V)^n and (N.H)^n, without N.L, are not
+    bounded: bool = True  # its directional albedo stays at most 1 over its parameters' range

@@ -35,6 +35,8 @@ MODEL = ReflectionModel(
     numpy=numpy,
     nodes=nodes,
     width=blinn_width("Blinn-Phong", rung=2),
+    reciprocal=False,
+    bounded=False,
     counterpart=Counterpart.glossy(
         "BECKMANN",
         lambda params: beckmann_roughness(params["n"]),

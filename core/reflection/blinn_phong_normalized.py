@@ -39,6 +39,7 @@ MODEL = ReflectionModel(
     numpy=numpy,
     nodes=nodes,
     width=blinn_width("Blinn-Phong normalised", rung=3),
+    bounded=False,
     counterpart=Counterpart.glossy(
         "BECKMANN",
         lambda params: beckmann_roughness(params["n"]),

@@ -31,6 +31,8 @@ MODEL = ReflectionModel(
     numpy=numpy,
     nodes=nodes,
     width=phong_width("Phong", rung=1),
+    reciprocal=False,
+    bounded=False,
     counterpart=Counterpart.glossy(
         "BECKMANN",
         lambda params: beckmann_roughness(blinn_exponent(params["n"])),
