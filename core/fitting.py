@@ -22,9 +22,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import energy
+from . import energy, reflection
 from .lobes import Lobe
-from .reflection import MODELS, translate
+from .reflection import MODELS
 
 INCIDENCE = (0.0, 20.0, 40.0, 60.0)  # degrees: the held lights the residual sums over
 NODES = (64, 128)
@@ -84,15 +84,15 @@ def measure(source: Lobe, target: str, width: float, samples: Samples, a: np.nda
 
 
 def closed(source: Lobe, target: str, samples: Samples | None = None) -> Match:
-    """The closed-form map (translate.closed_form) and what it leaves."""
+    """The closed-form map (reflection.closed_form) and what it leaves."""
     key = MODELS[source.model].width.param
-    width = translate.closed_form(source.model, source.params[key], target)
+    width = reflection.closed_form(source.model, source.params[key], target)
     return measure(source, target, width, samples or Samples())
 
 
 def fit(source: Lobe, target: str, samples: Samples | None = None) -> Match:
     """The target's width of least residual against the source lobe (see the module docstring)."""
-    widths = translate.widths()
+    widths = reflection.widths()
     if target not in widths:
         raise ValueError(f"{target!r} has no width to fit; models with one: {', '.join(widths)}")
     samples = samples or Samples()
@@ -126,11 +126,11 @@ def fit(source: Lobe, target: str, samples: Samples | None = None) -> Match:
 
 
 def table(sources: list[Lobe], targets: tuple[str, ...] | None = None) -> list[dict]:
-    """For each source lobe and each other model of `targets` (default: the ladder, translate.ladder), the
+    """For each source lobe and each other model of `targets` (default: the ladder, reflection.ladder), the
     closed form's width, scale and residual beside the fitted map's: one row each."""
     samples, rows = Samples(), []
     for source in sources:
-        for target in targets or translate.ladder():
+        for target in targets or reflection.ladder():
             if target == source.model:
                 continue
             c, f = closed(source, target, samples), fit(source, target, samples)

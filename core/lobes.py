@@ -27,8 +27,9 @@ from pathlib import Path
 
 import numpy as np
 
+from . import reflection
 from .exr import replace_atomically
-from .reflection import MODELS, TERMS, translate
+from .reflection import MODELS, TERMS
 from .reflection.directions import Directions
 
 OVER = ("view", "light")
@@ -75,12 +76,12 @@ def matched_params(m, model: str) -> dict:
     """`model`'s parameters for material `m` (core/scene.py Material): those m has (its own models', and what
     the two share, as F0 from microfacet to microfacet), the others at their defaults (F0 = 1: no Fresnel);
     for another specular model with a width, the width the closed-form maps give for m's own
-    (translate.closed_form)."""
+    (reflection.closed_form)."""
     own = {p.key: m.params.get(p.key, p.default) for p in MODELS[model].params}
     target, source = MODELS[model].width, MODELS[m.specular].width
     if model in (m.diffuse, m.specular) or target is None or source is None:
         return own
-    own[target.param] = translate.closed_form(m.specular, m.params[source.param], model)
+    own[target.param] = reflection.closed_form(m.specular, m.params[source.param], model)
     return own
 
 

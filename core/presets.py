@@ -17,7 +17,6 @@ import numpy as np
 
 from . import reflection
 from .lobes import Lobe, half_maximum
-from .reflection import translate
 from .reflection.base import SphereRow
 from .scene import Camera, Fog, Light, Material, Object, Options, Scene
 
@@ -369,14 +368,14 @@ SLIDES: dict[str, Preset] = {  # the lecture's scenes, in its order: the slide d
 
 
 def _ladder() -> SphereRow:
-    """One sphere per model of the ladder (translate.ladder), left to right, named by its short header: the
+    """One sphere per model of the ladder (reflection.ladder), left to right, named by its short header: the
     first at its width parameter's default, each other at the width the closed-form maps give for that.
     The summary states what that width is as each lobe's half-maximum at normal incidence
     (lobes.half_maximum): the maps match it for the Phong family, not quite for the microfacet lobes."""
-    ladder = [reflection.MODELS[name] for name in translate.ladder()]
+    ladder = [reflection.MODELS[name] for name in reflection.ladder()]
     first = ladder[0]
     start = next(p.default for p in first.params if p.key == first.width.param)
-    steps = [(first, start)] + [(m, translate.closed_form(first.name, start, m.name)) for m in ladder[1:]]
+    steps = [(first, start)] + [(m, reflection.closed_form(first.name, start, m.name)) for m in ladder[1:]]
     halves = (half_maximum(Lobe(m.name, {**{p.key: p.default for p in m.params}, m.width.param: w})) for m, w in steps)
     return SphereRow(
         "model-ladder",

@@ -12,8 +12,7 @@ import time
 
 import bpy
 
-from ..core import lobes, metrics
-from ..core.reflection import translate
+from ..core import lobes, metrics, reflection
 from ..core.scene import SceneError
 from ..renderers.registry import RENDERERS
 from ..sheets import layout, plans
@@ -74,7 +73,7 @@ class ILLUMINATION_LAB_OT_compare_models(NeedsCameraAndSlides, bpy.types.Operato
             self.report({"ERROR"}, f"unknown renderer {self.renderer!r}; known: {', '.join(RENDERERS)}")
             return {"CANCELLED"}
         wm = context.window_manager
-        wm.progress_begin(0, len(translate.ladder()))
+        wm.progress_begin(0, len(reflection.ladder()))
         try:
             stem = bpy.path.clean_name(scene.name)
             plan = plans.model_sheet(stem, None, [plans.Column(self.renderer)], desc=description(scene))

@@ -11,8 +11,7 @@ from __future__ import annotations
 
 import bpy
 
-from ..core import fitting, lobes, metrics
-from ..core.reflection import translate
+from ..core import fitting, lobes, metrics, reflection
 from ..core.scene import SceneError
 from ..nodes.material import read_material, write_material
 from ..renderers.registry import RENDERERS
@@ -26,7 +25,7 @@ RENDERER = "reference"
 
 def width_models() -> list[str]:
     """The specular models a material can be matched with: those with a width to fit."""
-    return list(translate.widths())
+    return list(reflection.widths())
 
 
 class ILLUMINATION_LAB_OT_match_model(NeedsSlideMaterial, bpy.types.Operator):
@@ -45,7 +44,7 @@ class ILLUMINATION_LAB_OT_match_model(NeedsSlideMaterial, bpy.types.Operator):
 
     def execute(self, context):
         scene, mat = context.scene, active_material(context)
-        widths = translate.widths()
+        widths = reflection.widths()
         if self.model not in widths:
             self.report({"ERROR"}, f"{self.model!r} has no width to fit; one of {', '.join(widths)}")
             return {"CANCELLED"}
@@ -82,7 +81,7 @@ class ILLUMINATION_LAB_OT_match_model(NeedsSlideMaterial, bpy.types.Operator):
     def sheet(self, context, name, source, fit, closed, ks, desc, before, after):
         """Before, after, |before - after| with its figures, and the two lobes at the material's highlight."""
         figures = metrics.compare(before.rgba, after.rgba)
-        key, target = (translate.widths()[model].param for model in (source.model, fit.model))
+        key, target = (reflection.widths()[model].param for model in (source.model, fit.model))
         was = f"{source.model} {key} = {source.params[key]:.4g}"
         now = f"{fit.model} {target} = {fit.width:.4g}"
         renders = [

@@ -28,9 +28,17 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import lab
 
 PACKAGE = lab.load()
-from illumination_lab.core import energy, exr, fitting, lobes, presets, reference  # noqa: E402
+from illumination_lab.core import (  # noqa: E402
+    energy,
+    exr,
+    fitting,
+    lobes,
+    presets,
+    reference,
+    reflection,
+)
 from illumination_lab.core.lobes import Lobe  # noqa: E402
-from illumination_lab.core.reflection import MODELS, translate  # noqa: E402
+from illumination_lab.core.reflection import MODELS  # noqa: E402
 from illumination_lab.core.scene import Material  # noqa: E402
 from illumination_lab.sheets import plans  # noqa: E402
 
@@ -368,14 +376,14 @@ def picture_translate(args, argv) -> dict:
     curves = {}
     for k, target in enumerate(("blinn-phong", "beckmann", "ggx")):
         ax = fig.add_subplot(grid[0, k])
-        closed = [translate.closed_form("phong", n, target) for n in ns]
+        closed = [reflection.closed_form("phong", n, target) for n in ns]
         fitted = [fitting.fit(source_lobe("phong", "n", n), target, samples) for n in ns]
         ax.plot(ns, closed, color="0.3", lw=1.4, label="closed form (translate.py)")
         ax.plot(ns, [f.width for f in fitted], color=lobes.colour_of(target), lw=1.6, ls="--", label="fitted (lobes)")
         ax.set_xscale("log")
         ax.set_yscale("log" if target == "blinn-phong" else "linear")
         ax.set_xlabel("Phong n", fontsize=8)
-        ax.set_ylabel(f"{target} {translate.widths()[target].param}", fontsize=8)
+        ax.set_ylabel(f"{target} {reflection.widths()[target].param}", fontsize=8)
         twin = ax.twinx()
         twin.plot(
             ns,

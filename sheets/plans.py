@@ -5,7 +5,7 @@
   + specular, + attenuation, + fog), so a difference column isolates what another renderer adds.
 - `sweep`: one preset with a material parameter set to each of several values on every material.
 - `model_sheet`: one preset with every sphere's specular model set to each model of the ladder in turn
-  (translate.ladder: the models by the rungs they declare) at the width the closed-form maps
+  (reflection.ladder: the models by the rungs they declare) at the width the closed-form maps
   give (core/reflection/translate.py): one column per model, one row per renderer, a difference column
   for each consecutive pair and a row of lobe plots.
 
@@ -25,7 +25,6 @@ from ..core import parameters, presets, reference, reflection
 from ..core.camera import view_vectors
 from ..core.illumination import light_vector
 from ..core.lobes import Lobe, matched_params
-from ..core.reflection import translate
 from ..core.scene import Scene, with_setting
 from ..renderers.registry import stated_options
 
@@ -242,7 +241,7 @@ def model_sheet(name: str, resolution, columns: list[Column], desc: Scene | None
     the differences of consecutive models, and the lobe plots at the middle sphere's highlight."""
     p = presets.get(name) if desc is None else None
     desc = desc if desc is not None else p.scene(resolution)
-    ladder = translate.ladder()
+    ladder = reflection.ladder()
     scenes = tuple(translated(desc, model) for model in ladder)
     slide = p.slide if p else "scene"
     rows = [
@@ -274,7 +273,7 @@ def model_sheet(name: str, resolution, columns: list[Column], desc: Scene | None
     key = reflection.MODELS[first.specular].width.param
     widths = ", ".join(
         f"{model} {reflection.MODELS[model].width.param} = "
-        f"{translate.closed_form(first.specular, first.params[key], model):.4g}"
+        f"{reflection.closed_form(first.specular, first.params[key], model):.4g}"
         for model in ladder
     )
     notes = [

@@ -8,14 +8,14 @@ import math
 import numpy as np
 import pytest
 
-from illumination_lab.core import fitting, presets, reference
+from illumination_lab.core import fitting, presets, reference, reflection
 from illumination_lab.core.lobes import Lobe
 from illumination_lab.core.reflection import translate
 from illumination_lab.core.scene import Scene
 
 # The ladder at Phong n = 20's width (core/presets.py model-ladder), one source per model.
 SOURCES = {m.specular: Lobe(m.specular, m.params) for m in presets.get("model-ladder").scene((8, 4)).materials.values()}
-LADDER = translate.ladder()
+LADDER = reflection.ladder()
 
 
 @pytest.mark.parametrize("blinn", [2.5, 10.0, 80.7, 1.0e4])
@@ -36,13 +36,13 @@ def test_the_microfacet_inverses_and_the_half_maximum_of_ggx():
     assert translate.beckmann_of_ggx(g) == pytest.approx(a, rel=1e-15)
     t2 = a * a * math.log(2.0)  # Beckmann's exp(-tan^2 / a^2) halves here ...
     assert g**4 / (g * g + t2) ** 2 == pytest.approx(0.5, rel=1e-12)  # ... and GGX's a^4 / (a^2 + tan^2)^2
-    for model in translate.widths():  # every model's width through n' and back
-        width = translate.from_blinn(model, 80.7)
-        assert translate.from_blinn(model, translate.blinn_of(model, width)) == pytest.approx(width, rel=1e-9)
+    for model in reflection.widths():  # every model's width through n' and back
+        width = reflection.from_blinn(model, 80.7)
+        assert reflection.from_blinn(model, reflection.blinn_of(model, width)) == pytest.approx(width, rel=1e-9)
     with pytest.raises(ValueError, match="a mirror"):
-        translate.blinn_of("ggx", 0.0)
+        reflection.blinn_of("ggx", 0.0)
     with pytest.raises(ValueError, match="no width"):
-        translate.blinn_of("lambert", 1.0)
+        reflection.blinn_of("lambert", 1.0)
 
 
 def test_the_residual_by_hand():

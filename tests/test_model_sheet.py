@@ -13,7 +13,6 @@ import OpenImageIO as oiio
 import pytest
 
 from illumination_lab.core import exr, metrics, presets, reflection
-from illumination_lab.core.reflection import translate
 from illumination_lab.core.scene import Scene
 from illumination_lab.sheets import layout, plans
 
@@ -32,7 +31,7 @@ def test_each_column_is_the_ladders_model_at_the_presets_matched_width():
     plan = plans.model_sheet("model-ladder", (160, 64), [plans.Column("reference"), plans.Column("nodes")])
     assert plan.width == 5 and plan.differences() == ((0, 1), (1, 2), (2, 3), (3, 4))
     own = [desc.materials[ob.material] for ob in desc.objects]
-    assert [m.specular for m in own] == list(translate.ladder())
+    assert [m.specular for m in own] == list(reflection.ladder())
     for c, want in enumerate(own):
         for r in range(2):
             scene, column, header = plan.cell(r, c)
@@ -49,9 +48,9 @@ def test_the_lobe_row_draws_each_model_at_the_middle_spheres_highlight():
     desc = presets.get("model-ladder").scene((160, 64))
     plan = plans.model_sheet("model-ladder", (160, 64), [plans.Column("reference")])
     assert [len(p.lobes) for p in plan.pictures] == [1] * 5 + [2] * 4
-    assert [p.lobes[0].model for p in plan.pictures[:5]] == list(translate.ladder())
+    assert [p.lobes[0].model for p in plan.pictures[:5]] == list(reflection.ladder())
     assert [(p.lobes[0].model, p.lobes[1].model) for p in plan.pictures[5:]] == list(
-        zip(translate.ladder(), translate.ladder()[1:], strict=False)
+        zip(reflection.ladder(), reflection.ladder()[1:], strict=False)
     )
     for picture in plan.pictures:
         N, L, V = (np.array(v) for v in (picture.N, picture.L, picture.V))
@@ -67,7 +66,7 @@ def test_the_sheet_as_a_user_runs_it(tmp_path):
     done = run("models", "--renderers", "reference", *SIZE, "--out", tmp_path, "--jobs", "1")
     assert done.returncode == 0, done.stderr
     record = json.loads((tmp_path / "models-model-ladder.json").read_text())
-    assert record["headers"] == [reflection.MODELS[m].width.header for m in translate.ladder()]
+    assert record["headers"] == [reflection.MODELS[m].width.header for m in reflection.ladder()]
     assert record["pairs"] == [[0, 1], [1, 2], [2, 3], [3, 4]]
     renders = {cell["column"]: exr.read(tmp_path / cell["render"]) for cell in record["cells"]}
     assert len(renders) == 5

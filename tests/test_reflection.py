@@ -240,7 +240,7 @@ def test_the_fit_and_the_closed_form_match_phong_with_the_new_model(sharp):
     fit = fitting.fit(PHONG_20, "test-sharp")
     assert fit.params == {"test_exponent": pytest.approx(20.0, rel=1e-6)}
     assert fit.scale == pytest.approx(0.8 / 0.5, rel=1e-6) and fit.residual < 1e-6
-    assert translate.closed_form("phong", 20.0, "test-sharp") == pytest.approx(20.0, rel=1e-12)
+    assert reflection.closed_form("phong", 20.0, "test-sharp") == pytest.approx(20.0, rel=1e-12)
     rows = fitting.table([PHONG_20])
     assert [r["target"] for r in rows][-1] == "test-sharp" and rows[-1]["parameter"] == "test_exponent"
 
@@ -248,14 +248,14 @@ def test_the_fit_and_the_closed_form_match_phong_with_the_new_model(sharp):
 def test_the_ladder_the_models_sheet_and_the_lobes_take_the_new_model(sharp):
     from illumination_lab.sheets import plans
 
-    assert translate.ladder()[-1] == "test-sharp" and "test-sharp" in translate.widths()
+    assert reflection.ladder()[-1] == "test-sharp" and "test-sharp" in reflection.widths()
     row = presets._ladder()  # the ladder preset as it would be built with the model registered
     assert row.names[-1] == "Test" and row.materials[-1]["test_exponent"] == pytest.approx(20.0, rel=1e-12)
     plan = plans.model_sheet("phong-n", (64, 32), [plans.Column("reference")])
-    assert plan.headers[-1] == "Test" and plan.pictures[len(translate.ladder()) - 1].title == "Test"
+    assert plan.headers[-1] == "Test" and plan.pictures[len(reflection.ladder()) - 1].title == "Test"
     desc = presets.get("phong-n").scene((64, 32))
     own = {k: m.params["n"] for k, m in desc.materials.items()}
-    translated = plan.cell(0, len(translate.ladder()) - 1)[0]  # each material at its own n's width
+    translated = plan.cell(0, len(reflection.ladder()) - 1)[0]  # each material at its own n's width
     assert {m.specular for m in translated.materials.values()} == {"test-sharp"}
     assert {k: m.params["test_exponent"] for k, m in translated.materials.items()} == pytest.approx(own, rel=1e-12)
     (lobe,) = lobes.material_lobes(desc.materials["left"], ("test-sharp",))

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from illumination_lab.addon import build, lobe_mesh, preferences
-from illumination_lab.core import fitting, lobes, probe, reference
-from illumination_lab.core.reflection import MODELS, translate
+from illumination_lab.core import fitting, lobes, probe, reference, reflection
+from illumination_lab.core.reflection import MODELS
 from illumination_lab.core.reflection.directions import Directions
 from illumination_lab.nodes.material import read_material
 from illumination_lab.operators import inspect_pixel, render_view
@@ -148,7 +148,7 @@ def test_compare_models_builds_the_models_sheet_of_the_active_scene(bpy, out):
     assert bpy.ops.illumination_lab.compare_models() == {"FINISHED"}
     stem = bpy.path.clean_name(scene.name)
     record = json.loads((out / "sheets" / f"models-{stem}.json").read_text())
-    assert record["headers"] == [MODELS[m].width.header for m in translate.ladder()]
+    assert record["headers"] == [MODELS[m].width.header for m in reflection.ladder()]
     assert [(c["a"], c["b"]) for c in record["comparisons"]] == list(
         zip(record["headers"], record["headers"][1:], strict=False)
     )
@@ -156,7 +156,7 @@ def test_compare_models_builds_the_models_sheet_of_the_active_scene(bpy, out):
     assert left["center"][2] == pytest.approx(0.3, abs=1e-6)
     desc = render_view.description(scene)
     ggx = plans.translated(desc, "ggx")
-    want = translate.closed_form("phong", desc.materials["left"].params["n"], "ggx")
+    want = reflection.closed_form("phong", desc.materials["left"].params["n"], "ggx")
     assert ggx.materials["left"].params["roughness"] == pytest.approx(want)
     assert (out / "sheets" / f"models-{stem}.png").stat().st_size > 10_000
 
@@ -196,7 +196,7 @@ def test_the_image_editors_panel_and_the_match_menu(bpy, out):
     labels = draw(panels.IMAGE_PT_illumination_lab, ctx).labels()
     assert labels[0] == "pixel (64, 30), geometry from the reference:" and any("N.L" in t for t in labels)
     menu = draw(panels.ILLUMINATION_LAB_MT_match, ctx)
-    assert menu.operators() == [("illumination_lab.match_model", {"model": m}) for m in translate.widths()]
+    assert menu.operators() == [("illumination_lab.match_model", {"model": m}) for m in reflection.widths()]
     assert panels.draw_image_menu in bpy.types.IMAGE_MT_image._dyn_ui_initialize()
 
 

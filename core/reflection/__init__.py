@@ -2,7 +2,8 @@
 
 A new model is a file here holding a `MODEL` (base.ReflectionModel) and one line below. Everything
 else reads this registry: the scene validator, the numpy sum (core/illumination.py), the node groups'
-sockets and formulas, the Cycles counterparts, the presets, the panel.
+sockets and formulas, the Cycles counterparts, the presets, the panel, and through the widths the models
+declare, the comparisons (Match With Model, the fit, the models sheet, the lobes, the ladder).
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from . import (
     phong_normalized,
     ward,
 )
-from .base import TERMS, ReflectionModel
+from .base import TERMS, ReflectionModel, Width
 
 DEFAULT = {"diffuse": "lambert", "specular": "phong"}
 MODELS: dict[str, ReflectionModel] = {
@@ -68,3 +69,43 @@ def params_of(diffuse: str, specular: str) -> dict[str, Param]:
 def every_param() -> dict[str, Param]:
     """Every registered model's parameters, by key (the keys a sweep or an override may name)."""
     return {p.key: p for m in MODELS.values() for p in m.params}
+
+
+# -- comparison: the models that declare a width (base.Width), and the closed-form maps between them ----
+
+
+def widths() -> dict[str, Width]:
+    """The registered models that declare a width, in registry order: those Match and the fit offer."""
+    return {name: m.width for name, m in MODELS.items() if m.width is not None}
+
+
+def ladder() -> tuple[str, ...]:
+    """The models on the ladder, in their rungs' order: the models sheet's columns, the fit's table, the
+    model-ladder preset's spheres."""
+    on = {name: w.rung for name, w in widths().items() if w.rung is not None}
+    return tuple(sorted(on, key=on.get))
+
+
+def _width(model: str) -> Width:
+    known = widths()
+    if model not in known:
+        raise ValueError(f"{model!r} has no width to translate; models with one: {', '.join(known)}")
+    return known[model]
+
+
+def blinn_of(model: str, value: float) -> float:
+    """The Blinn exponent n' of `model`'s width parameter at `value`."""
+    width = _width(model)
+    if width.mirror and value <= 0.0:
+        raise ValueError(f"{model} at {width.param} = {value:g} is a mirror: it has no exponent to translate")
+    return width.to_blinn(value)
+
+
+def from_blinn(model: str, blinn: float) -> float:
+    """`model`'s width parameter for the Blinn exponent n'."""
+    return _width(model).from_blinn(blinn)
+
+
+def closed_form(source: str, value: float, target: str) -> float:
+    """The closed-form map: `target`'s width parameter for `source`'s at `value`, through n'."""
+    return from_blinn(target, blinn_of(source, value))

@@ -2,8 +2,10 @@
 another's terms (no bpy). Each says what it matches and where it comes from; core/fitting.py fits the
 same maps by least squares on the lobes and measures what each leaves (docs/models.md).
 
-The common currency is the Blinn exponent n' of (N.H)^n': `blinn_of` takes any model's width there,
-`from_blinn` takes it on to any model, so `closed_form` maps every specular model to every other.
+The common currency is the Blinn exponent n' of (N.H)^n': each model file declares its width (base.Width)
+with one of the builders below, and the registry's `blinn_of` takes any model's width there, `from_blinn`
+takes it on to any model, so `closed_form` maps every specular model to every other
+(core/reflection/__init__.py).
 """
 
 from __future__ import annotations
@@ -121,42 +123,3 @@ def ggx_width(header: str, rung: int | None = None) -> Width:
 def ward_width(header: str, rung: int | None = None) -> Width:
     """The width of Ward's lobe at its own alpha, Beckmann's alpha (no squaring: not Cycles' roughness)."""
     return Width("ward_alpha", blinn_of_beckmann, beckmann_alpha, (0.005, 1.0), header, rung, mirror=True)
-
-
-def widths() -> dict[str, Width]:
-    """The registered models that declare a width, in registry order: those Match and the fit offer."""
-    from . import MODELS  # here, not above: the registry imports the model files, which import this module
-
-    return {name: m.width for name, m in MODELS.items() if m.width is not None}
-
-
-def ladder() -> tuple[str, ...]:
-    """The models on the ladder of matched widths, in their rungs' order: the models sheet's columns, the fit's
-    table, the model-ladder preset's spheres."""
-    on = {name: w.rung for name, w in widths().items() if w.rung is not None}
-    return tuple(sorted(on, key=on.get))
-
-
-def _width(model: str) -> Width:
-    known = widths()
-    if model not in known:
-        raise ValueError(f"{model!r} has no width to translate; models with one: {', '.join(known)}")
-    return known[model]
-
-
-def blinn_of(model: str, value: float) -> float:
-    """The Blinn exponent n' of `model`'s width parameter at `value`."""
-    width = _width(model)
-    if width.mirror and value <= 0.0:
-        raise ValueError(f"{model} at {width.param} = {value:g} is a mirror: it has no exponent to translate")
-    return width.to_blinn(value)
-
-
-def from_blinn(model: str, blinn: float) -> float:
-    """`model`'s width parameter for the Blinn exponent n'."""
-    return _width(model).from_blinn(blinn)
-
-
-def closed_form(source: str, value: float, target: str) -> float:
-    """The closed-form map: `target`'s width parameter for `source`'s at `value`, through n'."""
-    return from_blinn(target, blinn_of(source, value))
