@@ -17,7 +17,7 @@ from illumination_lab.renderers.registry import RENDERERS
 from support import assert_exact_in_cycles, assert_within_bound, direction, factor
 
 NAMES = list(reflection.MODELS)  # the built-in models (a test's own registers after collection)
-VIEWS = (0.0, 0.5, 1.0, 1.3, 1.5)  # theta_v, radians: the energy test's view angles, to near grazing
+VIEWS = (0.0, 0.5, 1.0, 1.3, 1.5, 1.569)  # theta_v, radians: the energy test's view angles, to 89.9 degrees
 
 
 def spread(model, k: int) -> dict:

@@ -20,6 +20,7 @@ from . import (
     phong,
     phong_normalized,
     ward,
+    ward_1992,
 )
 from .base import TERMS, ReflectionModel, Width
 
@@ -37,6 +38,7 @@ MODELS: dict[str, ReflectionModel] = {
         beckmann.MODEL,
         ggx.MODEL,
         ward.MODEL,
+        ward_1992.MODEL,
     )
 }
 
