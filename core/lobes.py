@@ -27,8 +27,9 @@ from pathlib import Path
 
 import numpy as np
 
+from . import reflection
 from .exr import replace_atomically
-from .reflection import MODELS, TERMS, translate
+from .reflection import MODELS, TERMS
 from .reflection.directions import Directions
 
 OVER = ("view", "light")
@@ -72,15 +73,15 @@ class Lobe:
 
 
 def matched_params(m, model: str) -> dict:
-    """`model`'s parameters for material `m` (core/scene.py Material): m's own where m uses it; for another
-    specular model with a width, the width the closed-form maps give for m's own (translate.closed_form),
-    F0 m's or 1 (no Fresnel); otherwise the model's defaults."""
+    """`model`'s parameters for material `m` (core/scene.py Material): those m has (its own models', and what
+    the two share, as F0 from microfacet to microfacet), the others at their defaults (F0 = 1: no Fresnel);
+    for another specular model with a width, the width the closed-form maps give for m's own
+    (reflection.closed_form)."""
     own = {p.key: m.params.get(p.key, p.default) for p in MODELS[model].params}
-    if model in (m.diffuse, m.specular) or model not in translate.WIDTH or m.specular not in translate.WIDTH:
+    target, source = MODELS[model].width, MODELS[m.specular].width
+    if model in (m.diffuse, m.specular) or target is None or source is None:
         return own
-    own[translate.WIDTH[model]] = translate.closed_form(m.specular, m.params[translate.WIDTH[m.specular]], model)
-    if "f0" in own:
-        own["f0"] = m.params.get("f0", 1.0)
+    own[target.param] = reflection.closed_form(m.specular, m.params[source.param], model)
     return own
 
 
@@ -94,6 +95,30 @@ def material_lobes(m, models: tuple[str, ...] = ()) -> list[Lobe]:
     if unknown:
         raise ValueError(f"unknown reflection models {unknown}; known: {', '.join(MODELS)}")
     return [Lobe(name, matched_params(m, name), weight[MODELS[name].term]) for name in models]
+
+
+def half_maximum(lobe: Lobe) -> float:
+    """The lobe's half-maximum width at normal incidence, radians: the light along N, the viewer swept in a
+    plane through N, the angle from N (the mirror direction, the peak) at which the value first falls to
+    half of its value there, by bisection to 1e-12 rad (between the last sample of a 0.5-degree scan above
+    half and the first below). The width the closed-form maps match for the Phong family."""
+    N = L = np.array([0.0, 0.0, 1.0])
+
+    def value(a: float) -> float:
+        return float(lobe.value(N, L, np.array([math.sin(a), 0.0, math.cos(a)])))
+
+    half = 0.5 * value(0.0)
+    if not half > 0.0:
+        raise ValueError(f"{lobe.title} reflects nothing at normal incidence: it has no half maximum")
+    step = math.radians(0.5)
+    hi = next((k * step for k in range(1, 180) if value(k * step) < half), None)
+    if hi is None:
+        raise ValueError(f"{lobe.title} stays above half its peak to the horizon")
+    lo = hi - step
+    while hi - lo > 1e-12:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if value(mid) >= half else (lo, mid)
+    return 0.5 * (lo + hi)
 
 
 def unit(v) -> np.ndarray:

@@ -11,8 +11,7 @@ from __future__ import annotations
 
 import bpy
 
-from ..core import fitting, lobes, metrics
-from ..core.reflection import translate
+from ..core import fitting, lobes, metrics, reflection
 from ..core.scene import SceneError
 from ..nodes.material import read_material, write_material
 from ..renderers.registry import RENDERERS
@@ -26,7 +25,7 @@ RENDERER = "reference"
 
 def width_models() -> list[str]:
     """The specular models a material can be matched with: those with a width to fit."""
-    return list(translate.WIDTH)
+    return list(reflection.widths())
 
 
 class ILLUMINATION_LAB_OT_match_model(NeedsSlideMaterial, bpy.types.Operator):
@@ -45,11 +44,12 @@ class ILLUMINATION_LAB_OT_match_model(NeedsSlideMaterial, bpy.types.Operator):
 
     def execute(self, context):
         scene, mat = context.scene, active_material(context)
-        if self.model not in translate.WIDTH:
-            self.report({"ERROR"}, f"{self.model!r} has no width to fit; one of {', '.join(translate.WIDTH)}")
+        widths = reflection.widths()
+        if self.model not in widths:
+            self.report({"ERROR"}, f"{self.model!r} has no width to fit; one of {', '.join(widths)}")
             return {"CANCELLED"}
         m = read_material(mat)
-        if m.ks <= 0.0 or m.specular not in translate.WIDTH:
+        if m.ks <= 0.0 or m.specular not in widths:
             self.report({"ERROR"}, f"{mat.name}: no specular lobe to match (k_s = {m.ks:g}, {m.specular})")
             return {"CANCELLED"}
         try:
@@ -61,7 +61,7 @@ class ILLUMINATION_LAB_OT_match_model(NeedsSlideMaterial, bpy.types.Operator):
             bpy.ops.illumination_lab.set_reflection_model(term="specular", model=self.model)
             new = read_material(mat)
             new.params.update(fit.params)
-            ks = m.ks * fit.scale
+            ks = fit.scale  # the source lobe carries its k_s: s is the target's k_s itself
             new.ks = min(ks, 1.0)
             write_material(mat, new)
             after_desc = description(scene)
@@ -73,7 +73,7 @@ class ILLUMINATION_LAB_OT_match_model(NeedsSlideMaterial, bpy.types.Operator):
         held = f", k_s held at 1 (the fit asks {ks:.3g})" if ks > 1.0 else ""
         self.report(
             {"INFO"},
-            f"{mat.name}: {self.model} {translate.WIDTH[self.model]} = {fit.width:.4g}, k_s = {new.ks:.4g}{held}; "
+            f"{mat.name}: {self.model} {widths[self.model].param} = {fit.width:.4g}, k_s = {new.ks:.4g}{held}; "
             f"residual {fit.residual:.4f} (closed form {closed.residual:.4f}) -> {paths['png']}",
         )
         return {"FINISHED"}
@@ -81,7 +81,7 @@ class ILLUMINATION_LAB_OT_match_model(NeedsSlideMaterial, bpy.types.Operator):
     def sheet(self, context, name, source, fit, closed, ks, desc, before, after):
         """Before, after, |before - after| with its figures, and the two lobes at the material's highlight."""
         figures = metrics.compare(before.rgba, after.rgba)
-        key, target = translate.WIDTH[source.model], translate.WIDTH[fit.model]
+        key, target = (reflection.widths()[model].param for model in (source.model, fit.model))
         was = f"{source.model} {key} = {source.params[key]:.4g}"
         now = f"{fit.model} {target} = {fit.width:.4g}"
         renders = [

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from illumination_lab.addon import build, lobe_mesh, preferences
-from illumination_lab.core import fitting, lobes, probe, reference
-from illumination_lab.core.reflection import MODELS, translate
+from illumination_lab.core import fitting, lobes, probe, reference, reflection
+from illumination_lab.core.reflection import MODELS
 from illumination_lab.core.reflection.directions import Directions
 from illumination_lab.nodes.material import read_material
 from illumination_lab.operators import inspect_pixel, view
@@ -125,7 +125,7 @@ def test_match_with_model_sets_the_fitted_width_and_opens_the_residual_sheet(bpy
     after = read_material(scene.objects["Left"].active_material)
     fit = fitting.fit(lobes.Lobe("phong", {"n": 20.0}, before.ks), "ggx")
     assert after.specular == "ggx" and after.params["roughness"] == pytest.approx(fit.width, rel=1e-6)
-    assert after.ks == pytest.approx(min(1.0, before.ks * fit.scale), rel=1e-6)
+    assert after.ks == pytest.approx(min(1.0, fit.scale), rel=1e-6)
     assert read_material(scene.objects["Centre"].active_material).specular == "phong"  # only the active one
     record = json.loads(next((out / "sheets").glob("*-match-*-ggx.json")).read_text())
     assert record["fit"]["residual"] < record["closed"]["residual"]
@@ -148,7 +148,7 @@ def test_compare_models_builds_the_models_sheet_of_the_active_scene(bpy, out):
     assert bpy.ops.illumination_lab.compare_models() == {"FINISHED"}
     stem = bpy.path.clean_name(scene.name)
     record = json.loads((out / "sheets" / f"models-{stem}.json").read_text())
-    assert record["headers"] == [plans.HEADERS[m] for m in plans.LADDER]
+    assert record["headers"] == [MODELS[m].width.header for m in reflection.ladder()]
     assert [(c["a"], c["b"]) for c in record["comparisons"]] == list(
         zip(record["headers"], record["headers"][1:], strict=False)
     )
@@ -156,7 +156,7 @@ def test_compare_models_builds_the_models_sheet_of_the_active_scene(bpy, out):
     assert left["center"][2] == pytest.approx(0.3, abs=1e-6)
     desc = view.description(scene)
     ggx = plans.translated(desc, "ggx")
-    want = translate.closed_form("phong", desc.materials["left"].params["n"], "ggx")
+    want = reflection.closed_form("phong", desc.materials["left"].params["n"], "ggx")
     assert ggx.materials["left"].params["roughness"] == pytest.approx(want)
     assert (out / "sheets" / f"models-{stem}.png").stat().st_size > 10_000
 
@@ -196,7 +196,7 @@ def test_the_image_editors_panel_and_the_match_menu(bpy, out):
     labels = draw(panels.IMAGE_PT_illumination_lab, ctx).labels()
     assert labels[0] == "pixel (64, 30), geometry from the reference:" and any("N.L" in t for t in labels)
     menu = draw(panels.ILLUMINATION_LAB_MT_match, ctx)
-    assert menu.operators() == [("illumination_lab.match_model", {"model": m}) for m in translate.WIDTH]
+    assert menu.operators() == [("illumination_lab.match_model", {"model": m}) for m in reflection.widths()]
     assert panels.draw_image_menu in bpy.types.IMAGE_MT_image._dyn_ui_initialize()
 
 
