@@ -117,8 +117,9 @@ class Cache:
     """Renders by key in `folder`, and the figures of pairs of them; None for no cache.
 
     An entry that cannot be read back whole (empty, truncated, garbage, half of it missing: a crash, a
-    full disk) is computed again, and `note` (print by default) gets one line saying so. An EXR without
-    its JSON is a write that did not finish (core.exr.commit_pair): absent, silently."""
+    full disk), or that is not the render its key names (`get`), is computed again, and `note` (print by
+    default) gets one line saying so. An EXR without its JSON is a write that did not finish
+    (core.exr.commit_pair): absent, silently."""
 
     def __init__(self, folder: Path | None, note: Callable[[str], None] = print):
         self.folder = Path(folder) if folder is not None else None
@@ -155,15 +156,20 @@ class Cache:
             exr.replace_atomically(path, lambda tmp: tmp.write_text(text))
         return figures
 
-    def get(self, key: str) -> Outcome | None:
+    def get(self, task: Task) -> Outcome | None:
+        """The render of `task` from the cache, or None. Used only if it is the render its key names: a record
+        of that key, and an EXR of the task's size in RGBA whose pixels are the ones the record's digest
+        names. Anything else (another entry's file copied in, a hand-made one) is damaged."""
+        key = task.key
         if self.folder is None or not (self.folder / f"{key}.json").is_file():
             return None
         try:
             record = json.loads((self.folder / f"{key}.json").read_text())
             with quiet(2):
                 rgba = exr.read(self.folder / f"{key}.exr")
+            _check_entry(task, record, rgba)
             return Outcome(rgba, record["scene"], record["seconds"], record["settings"], None, True)
-        except (OSError, ValueError, KeyError, TypeError) as err:
+        except (OSError, ValueError) as err:
             self._damaged(f"render {key[:16]}", err, "rendering it again")
             return None
 
@@ -171,11 +177,36 @@ class Cache:
         if self.folder is None or outcome.error:
             return
         self.folder.mkdir(parents=True, exist_ok=True)
-        record = {"renderer": task.renderer, "options": dict(task.options), "scene": outcome.scene}
+        record = {"key": key, "renderer": task.renderer, "options": dict(task.options), "scene": outcome.scene}
         record |= {"seconds": outcome.seconds, "settings": outcome.settings}
+        record |= {"shape": list(outcome.rgba.shape), "pixels": pixel_digest(outcome.rgba)}
         text = json.dumps(record, indent=1)
         image = self.folder / f"{key}.exr"
         exr.commit_pair(image, lambda tmp: exr.write_exr(tmp, outcome.rgba), image.with_suffix(".json"), text)
+
+
+def pixel_digest(rgba: np.ndarray) -> str:
+    """SHA-256 of a render's float32 pixels: the cache record names the exact pixels of its EXR."""
+    return hashlib.sha256(np.ascontiguousarray(rgba, dtype=np.float32).tobytes()).hexdigest()
+
+
+def _check_entry(task: Task, record: object, rgba: np.ndarray) -> None:
+    """ValueError unless `record` and `rgba` are the cache entry of `task` (Cache.get)."""
+    if not isinstance(record, dict):
+        raise ValueError(f"its record is a JSON {type(record).__name__}, not an object")
+    if record.get("key") != task.key:
+        raise ValueError(f"its record is of key {str(record.get('key'))[:16]}, not of this one")
+    if (record.get("renderer"), record.get("options")) != (task.renderer, dict(task.options)):
+        raise ValueError("its record names another renderer or other options")
+    for name in ("scene", "seconds", "settings"):
+        if not isinstance(record.get(name), dict):
+            raise ValueError(f"its record's {name!r} is not an object")
+    width, height = task.scene["camera"]["resolution"]
+    if rgba.shape != (height, width, 4) or record.get("shape") != [height, width, 4]:
+        shown = " x ".join(map(str, rgba.shape))
+        raise ValueError(f"its EXR is {shown}, the cell renders {height} x {width} x 4 (RGBA)")
+    if record.get("pixels") != pixel_digest(rgba):
+        raise ValueError("its EXR's pixels are not those its record names")
 
 
 @contextlib.contextmanager
@@ -258,7 +289,7 @@ def longest_first(task: Task) -> tuple:
 def run(tasks: list[Task], executor: Executor, store: Cache, progress: Progress | None = None) -> list[Outcome]:
     """Every task's outcome, in order: cache hits first, then the rest rendered by `executor` (each distinct
     key once, the longest first), each written into the cache under its key here, as it comes back."""
-    outcomes: list[Outcome | None] = [store.get(t.key) for t in tasks]
+    outcomes: list[Outcome | None] = [store.get(t) for t in tasks]
     total, done = len(tasks), 0
 
     def report(i: int, eta: float | None) -> None:

@@ -20,7 +20,7 @@ from illumination_lab.core.scene import Scene
 from illumination_lab.renderers import cycles_settings
 from illumination_lab.renderers.registry import RENDERERS, Renderer, stated_options
 from illumination_lab.renderers.result import Result
-from illumination_lab.sheets import layout, plans
+from illumination_lab.sheets import cells, layout, plans
 
 SCRIPT = Path(__file__).resolve().parents[1] / "samples" / "sheets.py"
 SMALL = ["--size", "64", "32"]
@@ -325,6 +325,44 @@ def test_a_damaged_cache_renders_again_with_one_line_per_entry(tmp_path):
     whole = run(*argv)
     assert whole.returncode == 0 and "cache: " not in whole.stdout
     assert json.loads((tmp_path / "out" / "slides.json").read_text())["cache"]["hits"] == 6
+
+
+def test_a_cache_entry_that_is_not_the_render_its_key_names_renders_again_with_one_line(tmp_path):
+    """Whole, readable entries that are not their key's render (issue 21): EXRs of another size, another
+    channel count or another entry's pixels; JSON that is no record, another entry's record, or a record
+    whose fields are not what a record holds. Each is rendered again with one line; the sheet is the
+    clean run's."""
+    argv = ["slides", *(arg for p in ("phong-n", "rgb", "shadows", "ambient") for arg in ("--preset", p))]
+    argv += [*SMALL, "--jobs", "1", "--renderers", "reference,whitted", "--out", tmp_path / "out"]
+    assert run(*argv).returncode == 0
+    clean = exr.read(tmp_path / "out" / "slides.exr")
+    cache = tmp_path / "out" / "cache"
+    keys = [cell["key"] for cell in json.loads((tmp_path / "out" / "slides.json").read_text())["cells"]]
+    assert len(set(keys)) == 8
+    image, record = (lambda k: cache / f"{k}.exr"), (lambda k: cache / f"{k}.json")
+    pixels = exr.read(image(keys[0]))
+    exr.write_exr(image(keys[0]), pixels[:1, :1])  # 1 x 1
+    exr.write_exr(image(keys[1]), pixels[..., :3], ("R", "G", "B"))  # 3 channels
+    exr.write_exr(image(keys[2]), pixels[:16, :32])  # another size
+    image(keys[3]).write_bytes(image(keys[4]).read_bytes())  # another entry's render, of the same size
+    record(keys[4]).write_text("[1, 2]")  # valid JSON, not a record
+    record(keys[5]).write_text(record(keys[6]).read_text())  # another entry's record
+    fields = json.loads(record(keys[6]).read_text())
+    record(keys[6]).write_text(json.dumps({**fields, "seconds": "fast", "settings": [1]}))  # not a record's fields
+    fields = json.loads(record(keys[7]).read_text())  # a consistent entry of the wrong size: record and EXR
+    dot = exr.read(image(keys[7]))[:1, :1]
+    record(keys[7]).write_text(json.dumps({**fields, "shape": [1, 1, 4], "pixels": cells.pixel_digest(dot)}))
+    exr.write_exr(image(keys[7]), dot)
+    again = run(*argv)
+    assert again.returncode == 0 and not again.stderr, again.stderr
+    lines = [line for line in again.stdout.splitlines() if line.startswith("cache: ")]
+    for key in keys:
+        assert sum(line.startswith(f"cache: render {key[:16]} is damaged (") for line in lines) == 1, (key, lines)
+    assert len(lines) == 8 and all(line.endswith("; rendering it again") for line in lines), lines
+    assert "8 cells: 0 from the cache" in again.stdout
+    np.testing.assert_array_equal(exr.read(tmp_path / "out" / "slides.exr"), clean)
+    whole = run(*argv)
+    assert whole.returncode == 0 and "cache: " not in whole.stdout and "8 from the cache" in whole.stdout
 
 
 def test_a_preset_with_a_stated_cycles_target_renders_at_it_where_nothing_else_is_asked():
