@@ -16,10 +16,14 @@ pictures (drawn in sRGB already) are shown as they are, and stand in the EXR lin
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
 import math
+import os
+import signal
+import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -28,6 +32,11 @@ import OpenImageIO as oiio
 
 from ..core import exr
 from ..core.metrics import THRESHOLD
+
+try:
+    import fcntl
+except ImportError:  # Windows: each file is still replaced atomically, but the set of four is not locked
+    fcntl = None
 
 LOG_RANGE = (-7.0, 0.0)  # the heat map spans |A - B| = 1e-7 (black) to 1 (white), logarithmically
 BACKGROUND = 0.13
@@ -245,16 +254,12 @@ def _draw_text(display: np.ndarray, texts) -> np.ndarray:
 
 
 def write_png(display: np.ndarray, path: Path) -> None:
-    """The display image as 8-bit PNG, atomically."""
+    """The display image as 8-bit PNG at `path` itself (save writes it under a temporary name)."""
     h, w, _ = display.shape
-
-    def write(tmp: Path) -> None:
-        buf = oiio.ImageBuf(oiio.ImageSpec(w, h, 3, oiio.UINT8))
-        buf.set_pixels(oiio.ROI(0, w, 0, h, 0, 1, 0, 3), np.clip(display, 0, 1).astype(np.float32, copy=False))
-        if not buf.write(str(tmp)):
-            raise OSError(f"cannot write {tmp}: {buf.geterror()}")
-
-    exr.replace_atomically(Path(path), write)
+    buf = oiio.ImageBuf(oiio.ImageSpec(w, h, 3, oiio.UINT8))
+    buf.set_pixels(oiio.ROI(0, w, 0, h, 0, 1, 0, 3), np.clip(display, 0, 1).astype(np.float32, copy=False))
+    if not buf.write(str(path)):
+        raise OSError(f"cannot write {path}: {buf.geterror()}")
 
 
 def json_safe(value):
@@ -280,13 +285,62 @@ def csv_text(table: list[dict], command: str) -> str:
 
 
 def save(composed: Composed, stem: Path, record: dict, table: list[dict]) -> dict[str, Path]:
-    """Write STEM.png, STEM.exr, STEM.json (`record`) and STEM.csv (`table`), each atomically."""
+    """Write STEM.png, STEM.exr, STEM.json (`record`) and STEM.csv (`table`) as one set: each under a
+    temporary name first (core.exr's), then the four renamed into place holding a lock on the folder, with
+    SIGINT and SIGTERM held until the last, so two sheets saving one STEM at once, or an interrupt, leave
+    the four files of one run, never a mix."""
     stem = Path(stem)
-    paths = {ext: stem.with_name(f"{stem.name}.{ext}") for ext in ("png", "exr", "json", "csv")}
-    write_png(composed.display, paths["png"])
-    exr.write(paths["exr"], composed.linear)
     text = json.dumps(json_safe(record), indent=1, allow_nan=False) + "\n"
-    exr.replace_atomically(paths["json"], lambda tmp: tmp.write_text(text))
     table_text = csv_text(table, record.get("command", ""))
-    exr.replace_atomically(paths["csv"], lambda tmp: tmp.write_text(table_text))
+    writes = {
+        "png": lambda tmp: write_png(composed.display, tmp),
+        "exr": lambda tmp: exr.write_exr(tmp, composed.linear),
+        "json": lambda tmp: tmp.write_text(text),
+        "csv": lambda tmp: tmp.write_text(table_text),
+    }
+    paths = {ext: stem.with_name(f"{stem.name}.{ext}") for ext in writes}
+    temporaries = {ext: stem.with_name(f".{stem.name}.partial-{os.getpid()}.{ext}") for ext in writes}
+    exr.remove_stale_temporaries(stem.parent)
+    try:
+        for ext, write in writes.items():
+            write(temporaries[ext])
+        with _folder_locked(stem.parent), _signals_deferred():
+            for ext in writes:
+                os.replace(temporaries[ext], paths[ext])
+    finally:
+        for tmp in temporaries.values():
+            tmp.unlink(missing_ok=True)
     return paths
+
+
+@contextlib.contextmanager
+def _folder_locked(folder: Path):
+    """An exclusive flock on the folder itself (no lock file left behind), between processes."""
+    if fcntl is None:
+        yield
+        return
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)  # releases the lock
+
+
+@contextlib.contextmanager
+def _signals_deferred():
+    """SIGINT and SIGTERM that arrive in the block are delivered at its end. Python runs its handlers on the
+    main thread, whichever thread the signal lands on, so this holds them there; elsewhere it does nothing."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught = []
+    held = (signal.SIGINT, signal.SIGTERM)
+    saved = {sig: signal.signal(sig, lambda signum, _: caught.append(signum)) for sig in held}
+    try:
+        yield
+    finally:
+        for sig, handler in saved.items():
+            signal.signal(sig, handler)
+        for sig in caught:
+            signal.raise_signal(sig)

@@ -1,0 +1,72 @@
+"""Sheets and their processes at once (issue 21): two sheets saving one stem, the worker processes of a
+killed or interrupted sheet. Each child starts with SIGINT at its default, so the tests pass however
+pytest was launched (a background job starts with SIGINT ignored, which children would inherit)."""
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import OpenImageIO as oiio
+
+from illumination_lab.core import exr
+
+ROOT = Path(__file__).resolve().parents[1]
+SHEETS = ROOT / "samples" / "sheets.py"
+
+# python -c SAVER STEM VALUE PAUSE GO: layout.save of a one-colour sheet whose every file says VALUE, once
+# the file GO exists, with every rename followed by a pause of PAUSE s (to widen the window between them).
+SAVER = f"""
+import os, sys, time
+from pathlib import Path
+import numpy as np
+sys.path.insert(0, {str(ROOT / "samples")!r})
+import lab
+lab.load()
+from illumination_lab.sheets import layout
+stem, value, pause, go = Path(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3]), Path(sys.argv[4])
+rename = os.replace
+def slow(a, b):
+    rename(a, b)
+    time.sleep(pause)
+os.replace = slow
+pixels = np.full((4, 4, 4), value, np.float32)
+composed = layout.Composed(pixels[..., :3], pixels, {{}}, {{}}, [])
+while not go.exists():
+    time.sleep(0.01)
+layout.save(composed, stem, {{"command": str(value)}}, [{{"value": value}}])
+"""
+
+
+def default_sigint():
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def test_two_sheets_saving_one_stem_at_once_leave_the_four_files_of_one(tmp_path):
+    """The first sheet renames its files slowly; the second saves all four between two of those renames.
+    The four files must come from one of them (the second, which waited), not two."""
+    stem, go_first, go_second = tmp_path / "sheet", tmp_path / "go-first", tmp_path / "go-second"
+    first, second = (
+        subprocess.Popen([sys.executable, "-c", SAVER, stem, value, pause, go], preexec_fn=default_sigint)
+        for value, pause, go in (("0.25", "0.5", go_first), ("0.75", "0", go_second))
+    )
+    go_first.touch()
+    deadline = time.monotonic() + 60
+    while not any(stem.with_name(f"sheet.{ext}").exists() for ext in ("png", "exr", "json", "csv")):
+        assert time.monotonic() < deadline and first.poll() is None, "the first sheet never renamed a file"
+        time.sleep(0.005)
+    go_second.touch()
+    assert second.wait(timeout=60) == 0 and first.wait(timeout=60) == 0
+    png = oiio.ImageBuf(str(stem.with_name("sheet.png"))).get_pixels(oiio.FLOAT)
+    found = {
+        "png": round(float(png.mean()) * 255),
+        "exr": round(float(exr.read(stem.with_name("sheet.exr")).mean()) * 255),
+        "json": round(float(json.loads(stem.with_name("sheet.json").read_text())["command"]) * 255),
+        "csv": round(float(stem.with_name("sheet.csv").read_text().splitlines()[-1]) * 255),
+    }
+    assert found == dict.fromkeys(found, round(0.75 * 255)), found  # the second's, all four
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        ["go-first", "go-second", *(f"sheet.{e}" for e in found)]
+    )
