@@ -443,6 +443,9 @@ def main(argv: list[str]) -> int:
     except executors.ExecutorError as err:  # the cluster lost mid-sheet: what came back is in the cache
         print(f"sheets.py: error: {err}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt as err:  # Ctrl-C: one line (cells.Interrupted says how far), not a traceback
+        print(f"sheets.py: {err or 'interrupted'}", file=sys.stderr)
+        return 130
     finally:
         if executor.name == "dask":
             executor.close()

@@ -318,6 +318,16 @@ def run(tasks: list[Task], executor: Executor, store: Cache, progress: Progress 
 
     needs_blender = any(RENDERERS[tasks[ix[0]].renderer].needs_blender for ix in pending.values())
     order = sorted(pending, key=lambda key: longest_first(tasks[pending[key][0]]))
-    for key, outcome in executor.render({key: tasks[pending[key][0]] for key in order}, needs_blender):
-        settle(key, outcome)
+    try:
+        for key, outcome in executor.render({key: tasks[pending[key][0]] for key in order}, needs_blender):
+            settle(key, outcome)
+    except KeyboardInterrupt:
+        raise Interrupted(done, total) from None
     return outcomes
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C while the cells render (the executor has stopped its workers): how far they got, in one line."""
+
+    def __init__(self, done: int, total: int):
+        super().__init__(f"interrupted after {done} of {total} cells, before the sheet was written")

@@ -15,10 +15,14 @@ KilledWorker), and the outcome says how many times that happened (Outcome.retrie
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import json
 import logging
 import os
 import pickle
+import signal
+import sys
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
@@ -41,7 +45,8 @@ class ExecutorError(Exception):
 
 class Local:
     """The cells in this process (jobs 1, one cell, or where bpy workers cannot start: cells.serial_reason),
-    else in `jobs` spawn worker processes, one bpy each (imported and set up once per worker)."""
+    else in `jobs` spawn worker processes, one bpy each (imported and set up once per worker), which die
+    with the sheet: killed on Ctrl-C or any exception here, and on Linux however the sheet dies."""
 
     name = "local"
 
@@ -57,8 +62,11 @@ class Local:
             return
         workers = min(self.jobs, len(tasks))
         threads = max(1, (os.cpu_count() or 1) // workers)
-        with ProcessPoolExecutor(workers, get_context("spawn"), _init_worker, (needs_blender, threads)) as pool:
-            futures = {pool.submit(cells.render, task): key for key, task in tasks.items()}
+        init = (os.getpid(), needs_blender, threads)
+        pool = ProcessPoolExecutor(workers, get_context("spawn"), _init_worker, init)
+        try:
+            with _sigint_blocked():  # the workers spawn at submit and inherit the mask: Ctrl-C is the sheet's
+                futures = {pool.submit(cells.render, task): key for key, task in tasks.items()}
             for future in as_completed(futures):
                 try:
                     outcome = future.result()
@@ -67,9 +75,35 @@ class Local:
                 ) as err:  # a worker died (a crash inside Blender): its cells fail, not the sheet
                     outcome = cells.Outcome(None, error=f"worker process died: {cells.one_line(err)}")
                 yield futures[future], outcome
+        except BaseException:  # Ctrl-C, SIGTERM raised as SystemExit, the caller gone: stop the renders now
+            for process in pool._processes.values():  # Python 3.14 has pool.kill_workers()
+                process.kill()
+            raise
+        finally:
+            pool.shutdown(cancel_futures=True)
 
 
-def _init_worker(needs_blender: bool, threads: int) -> None:
+@contextlib.contextmanager
+def _sigint_blocked():
+    """SIGINT held off in this thread (delivered at the end), and blocked in the processes it starts: a
+    terminal's Ctrl-C goes to the whole process group, and the sheet, not each worker, answers it."""
+    saved = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, saved)
+
+
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+def _init_worker(parent: int, needs_blender: bool, threads: int) -> None:
+    """In a worker, first: it dies with the sheet (Linux: SIGKILL when its parent dies, however it dies; a
+    parent that died before this line is seen by its pid), then Blender loaded."""
+    if sys.platform == "linux":
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    if os.getppid() != parent:
+        os._exit(1)
     if needs_blender:
         cells.prepare_blender()
         cap_render_threads(threads)

@@ -3,6 +3,7 @@ killed or interrupted sheet. Each child starts with SIGINT at its default, so th
 pytest was launched (a background job starts with SIGINT ignored, which children would inherit)."""
 
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -10,6 +11,7 @@ import time
 from pathlib import Path
 
 import OpenImageIO as oiio
+import pytest
 
 from illumination_lab.core import exr
 
@@ -70,3 +72,74 @@ def test_two_sheets_saving_one_stem_at_once_leave_the_four_files_of_one(tmp_path
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
         ["go-first", "go-second", *(f"sheet.{e}" for e in found)]
     )
+
+
+def children(pid: int) -> list[int]:
+    """The processes whose parent is `pid` (from /proc: Linux)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                stat = (entry / "stat").read_text()
+            except OSError:  # gone meanwhile
+                continue
+            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                found.append(int(entry.name))
+    return found
+
+
+def running(pid: int) -> bool:
+    """Whether `pid` runs: neither gone nor a zombie waiting to be reaped."""
+    try:
+        return (Path("/proc") / str(pid) / "stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="the workers' parent-death signal is Linux's (prctl)")
+@pytest.mark.parametrize("how", ["SIGKILL", "SIGTERM", "Ctrl-C"])
+def test_a_sheet_killed_or_interrupted_mid_render_takes_its_workers_with_it(tmp_path, how):
+    """--jobs 2, stopped after three cells: the worker processes are gone within 2 s (before, SIGKILL and
+    SIGTERM left them running on, forever once idle). Ctrl-C, sent to the sheet's process group as a
+    terminal sends it, is one line and exit 130, and the sheet is not written."""
+    presets = [arg for name in ("whitted", "shadows", "rgb", "ambient", "phong-n") for arg in ("--preset", name)]
+    argv = ["slides", *presets, "--renderers", "whitted,reference", "--size", "512", "256", "--jobs", "2"]
+    argv += ["--no-cache", "--out", tmp_path / "out"]
+    with (tmp_path / "stderr").open("w") as stderr:  # a file: a worker that outlives the sheet keeps a pipe open
+        sheet = subprocess.Popen(
+            [sys.executable, SHEETS, *map(str, argv)],
+            stdout=subprocess.PIPE,
+            stderr=stderr,
+            text=True,
+            start_new_session=True,  # its own process group, as a terminal's foreground job has
+            preexec_fn=default_sigint,
+        )
+    workers = []
+    try:
+        done = 0
+        for line in sheet.stdout:
+            done += line.startswith("[")
+            if done == 3:
+                break
+        assert done == 3, (tmp_path / "stderr").read_text()
+        workers = children(sheet.pid)
+        assert len(workers) >= 2 and all(map(running, workers)), workers  # 2 workers and Python's semaphore tracker
+        if how == "Ctrl-C":
+            os.killpg(sheet.pid, signal.SIGINT)
+        else:
+            sheet.send_signal(getattr(signal, how))
+        code = sheet.wait(timeout=30)
+        deadline = time.monotonic() + 2
+        while any(map(running, workers)) and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert not any(map(running, workers)), [pid for pid in workers if running(pid)]
+    finally:
+        sheet.stdout.close()
+        for pid in filter(running, workers):  # the defect back: do not leave it running
+            os.kill(pid, signal.SIGKILL)
+    if how == "Ctrl-C":
+        lines = (tmp_path / "stderr").read_text().splitlines()
+        assert code == 130 and lines == ["sheets.py: interrupted after 3 of 10 cells, before the sheet was written"]
+        assert not (tmp_path / "out" / "slides.json").exists()
+    else:
+        assert code == -getattr(signal, how)
