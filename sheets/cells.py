@@ -132,19 +132,24 @@ class Cache:
     def figures(self, key_a: str, key_b: str, compute: Callable[[], dict]) -> dict:
         """compute() (the figures comparing renders key_a and key_b), or what it gave before: keyed by both
         render keys, the metrics module's source and the FLIP version. FLIP takes most of a cached sheet's
-        time, so an unchanged sheet recomputes nothing."""
+        time, so an unchanged sheet recomputes nothing. An entry is used only if it names that key (its
+        `identity`) and holds numbers by name."""
         identity = [
             key_a,
             key_b,
             (ROOT / "core" / "metrics.py").read_text(),
             importlib.metadata.version("flip-evaluator"),
         ]
-        path = None if self.folder is None else self.folder / f"figures-{_sha256(json.dumps(identity))}.json"
+        digest = _sha256(json.dumps(identity))
+        path = None if self.folder is None else self.folder / f"figures-{digest}.json"
         if path is not None and path.is_file():
             try:
-                figures = json.loads(path.read_text())  # Python's json keeps inf (PSNR of equal images) as Infinity
-                if not isinstance(figures, dict):
-                    raise ValueError(f"expected an object, got {type(figures).__name__}")
+                entry = json.loads(path.read_text())  # Python's json keeps inf (PSNR of equal images) as Infinity
+                if not isinstance(entry, dict) or entry.get("identity") != digest:
+                    raise ValueError("not the entry of these two renders")
+                figures = entry.get("figures")
+                if not isinstance(figures, dict) or not figures or not all(map(_is_number, figures.values())):
+                    raise ValueError("its figures are not numbers by name")
                 self.figure_hits += 1
                 return figures
             except (OSError, ValueError) as err:
@@ -152,7 +157,7 @@ class Cache:
         figures = compute()
         if path is not None:
             self.folder.mkdir(parents=True, exist_ok=True)
-            text = json.dumps(figures)
+            text = json.dumps({"identity": digest, "figures": figures})
             exr.replace_atomically(path, lambda tmp: tmp.write_text(text))
         return figures
 
@@ -183,6 +188,10 @@ class Cache:
         text = json.dumps(record, indent=1)
         image = self.folder / f"{key}.exr"
         exr.commit_pair(image, lambda tmp: exr.write_exr(tmp, outcome.rgba), image.with_suffix(".json"), text)
+
+
+def _is_number(value: object) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
 
 
 def pixel_digest(rgba: np.ndarray) -> str:

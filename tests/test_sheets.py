@@ -330,14 +330,15 @@ def test_a_damaged_cache_renders_again_with_one_line_per_entry(tmp_path):
 def test_a_cache_entry_that_is_not_the_render_its_key_names_renders_again_with_one_line(tmp_path):
     """Whole, readable entries that are not their key's render (issue 21): EXRs of another size, another
     channel count or another entry's pixels; JSON that is no record, another entry's record, or a record
-    whose fields are not what a record holds. Each is rendered again with one line; the sheet is the
-    clean run's."""
+    whose fields are not what a record holds; figures of another pair, or not numbers. Each is rendered
+    or computed again with one line; the sheet is the clean run's."""
     argv = ["slides", *(arg for p in ("phong-n", "rgb", "shadows", "ambient") for arg in ("--preset", p))]
     argv += [*SMALL, "--jobs", "1", "--renderers", "reference,whitted", "--out", tmp_path / "out"]
     assert run(*argv).returncode == 0
     clean = exr.read(tmp_path / "out" / "slides.exr")
     cache = tmp_path / "out" / "cache"
-    keys = [cell["key"] for cell in json.loads((tmp_path / "out" / "slides.json").read_text())["cells"]]
+    record = json.loads((tmp_path / "out" / "slides.json").read_text())
+    keys, comparisons = [cell["key"] for cell in record["cells"]], record["comparisons"]
     assert len(set(keys)) == 8
     image, record = (lambda k: cache / f"{k}.exr"), (lambda k: cache / f"{k}.json")
     pixels = exr.read(image(keys[0]))
@@ -353,13 +354,21 @@ def test_a_cache_entry_that_is_not_the_render_its_key_names_renders_again_with_o
     dot = exr.read(image(keys[7]))[:1, :1]
     record(keys[7]).write_text(json.dumps({**fields, "shape": [1, 1, 4], "pixels": cells.pixel_digest(dot)}))
     exr.write_exr(image(keys[7]), dot)
+    figures = sorted(cache.glob("figures-*.json"))  # and the figures of a difference: another pair's, no numbers
+    figures[1].write_text(figures[0].read_text())
+    own = figures[2].stem.removeprefix("figures-")
+    figures[2].write_text(json.dumps({"identity": own, "figures": {"max_abs": "big"}}))
     again = run(*argv)
     assert again.returncode == 0 and not again.stderr, again.stderr
     lines = [line for line in again.stdout.splitlines() if line.startswith("cache: ")]
     for key in keys:
         assert sum(line.startswith(f"cache: render {key[:16]} is damaged (") for line in lines) == 1, (key, lines)
-    assert len(lines) == 8 and all(line.endswith("; rendering it again") for line in lines), lines
+    for path in figures[1:3]:
+        assert sum(line.startswith(f"cache: {path.name} is damaged (") for line in lines) == 1, (path, lines)
+    assert len(lines) == 10 and all(line.endswith(" again") for line in lines), lines
     assert "8 cells: 0 from the cache" in again.stdout
+    record = json.loads((tmp_path / "out" / "slides.json").read_text())
+    assert record["comparisons"] == comparisons and record["cache"]["figure_hits"] == 2
     np.testing.assert_array_equal(exr.read(tmp_path / "out" / "slides.exr"), clean)
     whole = run(*argv)
     assert whole.returncode == 0 and "cache: " not in whole.stdout and "8 from the cache" in whole.stdout
