@@ -4,6 +4,8 @@ checkout's add-on and Blender loaded once, when the worker starts, before it tak
     PYTHONPATH=CHECKOUT/samples dask worker tcp://SCHEDULER:8786 --nthreads 1 --preload dask_worker \\
         [--render-threads N]
 
+Optional: a plain `dask worker` gets the add-on from the client (executors.shipping_plugin), and loads
+Blender then; this preload loads it before the worker joins, and is what the benchmark's references need.
 By module name on PYTHONPATH: Dask copies a preload given as a file path elsewhere, and this module finds
 the add-on beside itself. --render-threads caps Cycles' threads per render (default: every core), for
 several workers on one machine.

@@ -8,7 +8,8 @@ writes no file, so the machines need not share a filesystem, and a worker that d
 
 Dask is an optional extra (requirements-dask.txt, `make dask`): it is imported only when a Dask executor is
 made. A Dask worker loads bpy and the add-on once, when it starts (samples/dask_worker.py calls
-setup_worker), and renders one cell at a time. A worker that dies while it renders a cell: the scheduler
+setup_worker), or when the client connects and ships it the add-on (shipping_plugin: a plain `dask worker`
+with bpy installed), and renders one cell at a time. A worker that dies while it renders a cell: the scheduler
 gives the cell to another worker (up to its `allowed-failures`, 3 by default, then the cell fails with
 KilledWorker), and the outcome says how many times that happened (Outcome.retries).
 """
@@ -17,12 +18,14 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
+import io
 import json
 import logging
 import os
 import pickle
 import signal
 import sys
+import zipfile
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
@@ -145,6 +148,13 @@ class Dask:
             raise ExecutorError(
                 f"no worker joined the Dask scheduler at {address} in {WORKERS_TIMEOUT:.0f} s (docs/dask.md)"
             ) from None
+        try:  # idempotent: a worker that has the add-on (from --preload dask_worker, or an earlier sheet) keeps it
+            self.client.register_plugin(shipping_plugin(addon_archive(), cells.PACKAGE), name=cells.PACKAGE)
+        except Exception as err:  # a worker without bpy, or with more than one thread: refuse before any work
+            self.close()
+            raise ExecutorError(
+                f"a worker of the Dask scheduler at {address} cannot render cells: {cells.one_line(err)}"
+            ) from None
         self.workers = len(self.client.scheduler_info()["workers"])
 
     def close(self) -> None:
@@ -209,6 +219,57 @@ class Dask:
     def describe(self) -> dict:
         """For the sheet's JSON."""
         return {"name": self.name, "scheduler": self.address, "workers": self.workers}
+
+
+def addon_archive() -> bytes:
+    """The add-on as a zip: its top-level files and every file of its subpackages (sources, the OSL shader),
+    exactly the bytes here, so a worker's cells.code_version is this one's."""
+    root = cells.ROOT
+    packages = [path.parent for path in sorted(root.glob("*/__init__.py"))]
+    files = [root / "__init__.py", root / "blender_manifest.toml"]
+    files += [
+        f for package in packages for f in sorted(package.rglob("*")) if f.is_file() and "__pycache__" not in f.parts
+    ]
+    archive = io.BytesIO()
+    with zipfile.ZipFile(archive, "w", zipfile.ZIP_DEFLATED) as z:
+        for path in files:
+            z.write(path, path.relative_to(root).as_posix())
+    return archive.getvalue()
+
+
+def shipping_plugin(archive: bytes, package: str):
+    """A Dask worker plugin that gives a plain `dask worker` (bpy installed, no --preload) the add-on from the
+    client: on each worker, now and when it joins later, the archive unpacked into the worker's scratch folder
+    and imported as `package`, then setup_worker. A worker that has it already is left as it is. Defined here,
+    a local class, so it travels by value (cloudpickle): the worker cannot import this module yet."""
+    import distributed
+
+    class ShipAddon(distributed.WorkerPlugin):
+        def setup(self, worker):
+            import importlib
+            import importlib.util
+            import io
+            import sys
+            import zipfile
+            from pathlib import Path
+
+            if package in sys.modules:
+                return
+            folder = Path(worker.local_directory) / package
+            zipfile.ZipFile(io.BytesIO(archive)).extractall(folder)
+            init = folder / "__init__.py"
+            spec = importlib.util.spec_from_file_location(package, init, submodule_search_locations=[str(folder)])
+            module = importlib.util.module_from_spec(spec)
+            sys.modules[package] = module
+            try:
+                spec.loader.exec_module(module)
+                importlib.import_module(f"{package}.sheets.executors").setup_worker(worker)
+            except BaseException:  # so that another sheet tries afresh, and refuses again
+                for name in [name for name in sys.modules if name.partition(".")[0] == package]:
+                    del sys.modules[name]
+                raise
+
+    return ShipAddon()
 
 
 def make(name: str, jobs: int, scheduler: str | None) -> Local | Dask:

@@ -57,14 +57,17 @@ class Cluster:
             command, stdout=log, stderr=subprocess.STDOUT, env=environ, cwd=cwd or self.folder
         )
 
-    def worker(self, name: str, *preloads: str) -> None:
-        """A worker with Blender warm (samples/dask_worker.py), and `preloads` after it. No nanny: a worker
-        killed stays dead, so its cell must go to another one."""
+    def worker(self, name: str, *preloads: str, plain: bool = False, nthreads: int = 1) -> None:
+        """A worker with Blender warm (samples/dask_worker.py), and `preloads` after it; `plain`: a bare
+        `dask worker`, no preload and nothing of this checkout on its path. No nanny: a worker killed stays
+        dead, so its cell must go to another one."""
+        preloads = () if plain else ("dask_worker", *preloads)
         extra = [arg for p in preloads for arg in ("--preload", p)]
         local = self.folder / f"{name}-space"  # its working directory too: anything it writes lands here
         local.mkdir()
-        args = ["worker", self.address, "--nthreads", "1", "--no-nanny", "--name", name]
-        self.start(name, [*args, "--local-directory", str(local), "--preload", "dask_worker", *extra], cwd=local)
+        args = ["worker", self.address, "--nthreads", str(nthreads), "--no-nanny", "--name", name]
+        env = {"PYTHONPATH": ""} if plain else None
+        self.start(name, [*args, "--local-directory", str(local), *extra], env, cwd=local)
 
     def wait_for_workers(self, n: int) -> None:
         with distributed.Client(self.address, timeout=30) as client:
@@ -184,6 +187,48 @@ def test_the_benchmark_renders_its_converged_references_on_the_cluster_to_the_sa
         assert (p["rmse_raw"], p["rmse"], p["ref_noise"]) == (q["rmse_raw"], q["rmse"], q["ref_noise"]), p["curve"]
     assert [c["noise_rmse"] for c in a["converged"]] == [c["noise_rmse"] for c in b["converged"]]
     assert "bench reference cycles-matched (derived) shadows 32x32, 4 spp, seed 1" in cluster.log("steady")
+
+
+def test_a_plain_worker_gets_the_addon_from_the_client_and_renders_the_local_sheet(tmp_path):
+    """`dask worker` without --preload dask_worker, on a machine with bpy but not this checkout (issue 21):
+    the client ships the add-on (a worker plugin), so every cell renders, as the local sheet does."""
+    local = run(SHEETS, *SWEEP, "--jobs", "1", "--out", tmp_path / "local")
+    assert local.returncode == 0, local.stderr
+    (tmp_path / "plain").mkdir()
+    c = Cluster(tmp_path / "plain")
+    try:
+        c.worker("plain", plain=True)
+        c.wait_for_workers(1)
+        out = run(SHEETS, *SWEEP, "--out", tmp_path / "dask", "--executor", "dask", "--scheduler", c.address)
+        plain = c.log("plain")
+        unpacked = list((c.folder / "plain-space").rglob("blender_manifest.toml"))  # Dask removes it at exit
+    finally:
+        c.close()
+    assert out.returncode == 0 and "6 cells: 0 from the cache, 0 failed" in out.stdout, out.stdout + out.stderr
+    assert "ready: Blender" in plain and plain.count("rendering cell") == 6
+    np.testing.assert_array_equal(
+        exr.read(tmp_path / "dask" / "sweep-rgb-n.exr"), exr.read(tmp_path / "local" / "sweep-rgb-n.exr")
+    )
+    # It unpacked the add-on into its scratch folder, and wrote no render there.
+    assert len(unpacked) == 1 and unpacked[0].parent.name == "illumination_lab", unpacked
+    assert not [p for p in c.folder.rglob("*") if p.suffix == ".exr"]
+
+
+def test_a_worker_that_cannot_render_is_refused_at_once_in_one_line(tmp_path):
+    """A plain worker started with 2 threads (bpy is one scene per process): the sheet stops before any
+    work, one line, exit 2, nothing written (before: each cell failed on the worker, exit 1)."""
+    (tmp_path / "wide").mkdir()
+    c = Cluster(tmp_path / "wide")
+    try:
+        c.worker("wide", plain=True, nthreads=2)
+        c.wait_for_workers(1)
+        out = run(SHEETS, *SWEEP, "--out", tmp_path / "out", "--executor", "dask", "--scheduler", c.address)
+    finally:
+        c.close()
+    assert out.returncode == 2, out.stdout + out.stderr
+    (line,) = out.stderr.strip().splitlines()
+    assert line.startswith(f"sheets.py: error: a worker of the Dask scheduler at {c.address} cannot render cells: ")
+    assert "start it with --nthreads 1, not 2" in line and not (tmp_path / "out").exists()
 
 
 def test_a_worker_running_other_code_refuses_the_cell(cluster):
