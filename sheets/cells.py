@@ -327,9 +327,11 @@ def run(tasks: list[Task], executor: Executor, store: Cache, progress: Progress 
 
     needs_blender = any(RENDERERS[tasks[ix[0]].renderer].needs_blender for ix in pending.values())
     order = sorted(pending, key=lambda key: longest_first(tasks[pending[key][0]]))
+    results = executor.render({key: tasks[pending[key][0]] for key in order}, needs_blender)
     try:
-        for key, outcome in executor.render({key: tasks[pending[key][0]] for key in order}, needs_blender):
-            settle(key, outcome)
+        with contextlib.closing(results):  # whatever stops the loop stops the executor's workers, at once
+            for key, outcome in results:
+                settle(key, outcome)
     except KeyboardInterrupt:
         raise Interrupted(done, total) from None
     return outcomes
