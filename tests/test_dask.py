@@ -58,15 +58,15 @@ class Cluster:
         )
 
     def worker(self, name: str, *preloads: str, plain: bool = False, nthreads: int = 1) -> None:
-        """A worker with Blender warm (samples/dask_worker.py), and `preloads` after it; `plain`: a bare
-        `dask worker`, no preload and nothing of this checkout on its path. No nanny: a worker killed stays
+        """A worker with Blender warm (samples/dask_worker.py), and `preloads` after it; `plain`: without
+        samples/dask_worker.py, and nothing of the add-on on its path. No nanny: a worker killed stays
         dead, so its cell must go to another one."""
-        preloads = () if plain else ("dask_worker", *preloads)
+        preloads = preloads if plain else ("dask_worker", *preloads)
         extra = [arg for p in preloads for arg in ("--preload", p)]
         local = self.folder / f"{name}-space"  # its working directory too: anything it writes lands here
         local.mkdir()
         args = ["worker", self.address, "--nthreads", str(nthreads), "--no-nanny", "--name", name]
-        env = {"PYTHONPATH": ""} if plain else None
+        env = {"PYTHONPATH": str(ROOT / "tests")} if plain else None  # the tests' preloads only
         self.start(name, [*args, "--local-directory", str(local), *extra], env, cwd=local)
 
     def wait_for_workers(self, n: int) -> None:
@@ -214,21 +214,34 @@ def test_a_plain_worker_gets_the_addon_from_the_client_and_renders_the_local_she
     assert not [p for p in c.folder.rglob("*") if p.suffix == ".exr"]
 
 
-def test_a_worker_that_cannot_render_is_refused_at_once_in_one_line(tmp_path):
-    """A plain worker started with 2 threads (bpy is one scene per process): the sheet stops before any
-    work, one line, exit 2, nothing written (before: each cell failed on the worker, exit 1)."""
-    (tmp_path / "wide").mkdir()
-    c = Cluster(tmp_path / "wide")
+@pytest.mark.parametrize(
+    ("preloads", "nthreads", "why"),
+    [
+        (
+            (),
+            2,
+            "ExecutorError: a worker renders one cell at a time (bpy is one scene per process): start it "
+            "with --nthreads 1, not 2; --nworkers N gives N of them",
+        ),
+        (("dask_without_bpy",), 1, "ModuleNotFoundError: import of bpy halted; None in sys.modules"),
+    ],
+    ids=["two threads", "no bpy"],
+)
+def test_a_worker_that_cannot_render_is_refused_at_once_in_one_line(tmp_path, preloads, nthreads, why):
+    """A plain worker with 2 threads (bpy is one scene per process), or without bpy: the sheet stops before
+    any work, one line, exit 2, nothing written (before: each cell failed on the worker, exit 1)."""
+    (tmp_path / "unfit").mkdir()
+    c = Cluster(tmp_path / "unfit")
     try:
-        c.worker("wide", plain=True, nthreads=2)
+        c.worker("unfit", *preloads, plain=True, nthreads=nthreads)
         c.wait_for_workers(1)
         out = run(SHEETS, *SWEEP, "--out", tmp_path / "out", "--executor", "dask", "--scheduler", c.address)
     finally:
         c.close()
     assert out.returncode == 2, out.stdout + out.stderr
     (line,) = out.stderr.strip().splitlines()
-    assert line.startswith(f"sheets.py: error: a worker of the Dask scheduler at {c.address} cannot render cells: ")
-    assert "start it with --nthreads 1, not 2" in line and not (tmp_path / "out").exists()
+    assert line == f"sheets.py: error: a worker of the Dask scheduler at {c.address} cannot render cells: {why}"
+    assert not (tmp_path / "out").exists() and not out.stdout
 
 
 def test_a_worker_running_other_code_refuses_the_cell(cluster):
