@@ -73,12 +73,10 @@ class Local:
             for future in as_completed(futures):
                 try:
                     outcome = future.result()
-                except (
-                    BrokenProcessPool
-                ) as err:  # a worker died (a crash inside Blender): its cells fail, not the sheet
+                except BrokenProcessPool as err:  # a worker died (a crash in Blender): its cells fail, not the sheet
                     outcome = cells.Outcome(None, error=f"worker process died: {cells.one_line(err)}")
                 yield futures[future], outcome
-        except BaseException:  # Ctrl-C, SIGTERM raised as SystemExit, the caller gone: stop the renders now
+        except BaseException:  # Ctrl-C, SystemExit (core.exr's SIGTERM), the caller gone: stop the renders
             for process in pool._processes.values():  # Python 3.14 has pool.kill_workers()
                 process.kill()
             raise
