@@ -8,17 +8,24 @@ writes no file, so the machines need not share a filesystem, and a worker that d
 
 Dask is an optional extra (requirements-dask.txt, `make dask`): it is imported only when a Dask executor is
 made. A Dask worker loads bpy and the add-on once, when it starts (samples/dask_worker.py calls
-setup_worker), and renders one cell at a time. A worker that dies while it renders a cell: the scheduler
+setup_worker), or when the client connects and ships it the add-on (shipping_plugin: a plain `dask worker`
+with bpy installed), and renders one cell at a time. A worker that dies while it renders a cell: the scheduler
 gives the cell to another worker (up to its `allowed-failures`, 3 by default, then the cell fails with
 KilledWorker), and the outcome says how many times that happened (Outcome.retries).
 """
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import io
 import json
 import logging
 import os
 import pickle
+import signal
+import sys
+import zipfile
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
@@ -41,7 +48,8 @@ class ExecutorError(Exception):
 
 class Local:
     """The cells in this process (jobs 1, one cell, or where bpy workers cannot start: cells.serial_reason),
-    else in `jobs` spawn worker processes, one bpy each (imported and set up once per worker)."""
+    else in `jobs` spawn worker processes, one bpy each (imported and set up once per worker), which die
+    with the sheet: killed on Ctrl-C or any exception here, and on Linux however the sheet dies."""
 
     name = "local"
 
@@ -57,19 +65,46 @@ class Local:
             return
         workers = min(self.jobs, len(tasks))
         threads = max(1, (os.cpu_count() or 1) // workers)
-        with ProcessPoolExecutor(workers, get_context("spawn"), _init_worker, (needs_blender, threads)) as pool:
-            futures = {pool.submit(cells.render, task): key for key, task in tasks.items()}
+        init = (os.getpid(), needs_blender, threads)
+        pool = ProcessPoolExecutor(workers, get_context("spawn"), _init_worker, init)
+        try:
+            with _sigint_blocked():  # the workers spawn at submit and inherit the mask: Ctrl-C is the sheet's
+                futures = {pool.submit(cells.render, task): key for key, task in tasks.items()}
             for future in as_completed(futures):
                 try:
                     outcome = future.result()
-                except (
-                    BrokenProcessPool
-                ) as err:  # a worker died (a crash inside Blender): its cells fail, not the sheet
+                except BrokenProcessPool as err:  # a worker died (a crash in Blender): its cells fail, not the sheet
                     outcome = cells.Outcome(None, error=f"worker process died: {cells.one_line(err)}")
                 yield futures[future], outcome
+        except BaseException:  # Ctrl-C, SystemExit (core.exr's SIGTERM), the caller gone: stop the renders
+            for process in pool._processes.values():  # Python 3.14 has pool.kill_workers()
+                process.kill()
+            raise
+        finally:
+            pool.shutdown(cancel_futures=True)
 
 
-def _init_worker(needs_blender: bool, threads: int) -> None:
+@contextlib.contextmanager
+def _sigint_blocked():
+    """SIGINT held off in this thread (delivered at the end), and blocked in the processes it starts: a
+    terminal's Ctrl-C goes to the whole process group, and the sheet, not each worker, answers it."""
+    saved = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, saved)
+
+
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+def _init_worker(parent: int, needs_blender: bool, threads: int) -> None:
+    """In a worker, first: it dies with the sheet (Linux: SIGKILL when its parent dies, however it dies; a
+    parent that died before this line is seen by its pid), then Blender loaded."""
+    if sys.platform == "linux":
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    if os.getppid() != parent:
+        os._exit(1)
     if needs_blender:
         cells.prepare_blender()
         cap_render_threads(threads)
@@ -110,6 +145,13 @@ class Dask:
             self.client.close()
             raise ExecutorError(
                 f"no worker joined the Dask scheduler at {address} in {WORKERS_TIMEOUT:.0f} s (docs/dask.md)"
+            ) from None
+        try:  # idempotent: a worker that has the add-on (from --preload dask_worker, or an earlier sheet) keeps it
+            self.client.register_plugin(shipping_plugin(addon_archive(), cells.PACKAGE), name=cells.PACKAGE)
+        except Exception as err:  # a worker without bpy, or with more than one thread: refuse before any work
+            self.close()
+            raise ExecutorError(
+                f"a worker of the Dask scheduler at {address} cannot render cells: {cells.one_line(err)}"
             ) from None
         self.workers = len(self.client.scheduler_info()["workers"])
 
@@ -175,6 +217,57 @@ class Dask:
     def describe(self) -> dict:
         """For the sheet's JSON."""
         return {"name": self.name, "scheduler": self.address, "workers": self.workers}
+
+
+def addon_archive() -> bytes:
+    """The add-on as a zip: its top-level files and every file of its subpackages (sources, the OSL shader),
+    exactly the bytes here, so a worker's cells.code_version is this one's."""
+    root = cells.ROOT
+    packages = [path.parent for path in sorted(root.glob("*/__init__.py"))]
+    files = [root / "__init__.py", root / "blender_manifest.toml"]
+    files += [
+        f for package in packages for f in sorted(package.rglob("*")) if f.is_file() and "__pycache__" not in f.parts
+    ]
+    archive = io.BytesIO()
+    with zipfile.ZipFile(archive, "w", zipfile.ZIP_DEFLATED) as z:
+        for path in files:
+            z.write(path, path.relative_to(root).as_posix())
+    return archive.getvalue()
+
+
+def shipping_plugin(archive: bytes, package: str):
+    """A Dask worker plugin that gives a plain `dask worker` (bpy installed, no --preload) the add-on from the
+    client: on each worker, now and when it joins later, the archive unpacked into the worker's scratch folder
+    and imported as `package`, then setup_worker. A worker that has it already is left as it is. Defined here,
+    a local class, so it travels by value (cloudpickle): the worker cannot import this module yet."""
+    import distributed
+
+    class ShipAddon(distributed.WorkerPlugin):
+        def setup(self, worker):
+            import importlib
+            import importlib.util
+            import io
+            import sys
+            import zipfile
+            from pathlib import Path
+
+            if package in sys.modules:
+                return
+            folder = Path(worker.local_directory) / package
+            zipfile.ZipFile(io.BytesIO(archive)).extractall(folder)
+            init = folder / "__init__.py"
+            spec = importlib.util.spec_from_file_location(package, init, submodule_search_locations=[str(folder)])
+            module = importlib.util.module_from_spec(spec)
+            sys.modules[package] = module
+            try:
+                spec.loader.exec_module(module)
+                importlib.import_module(f"{package}.sheets.executors").setup_worker(worker)
+            except BaseException:  # so that another sheet tries afresh, and refuses again
+                for name in [name for name in sys.modules if name.partition(".")[0] == package]:
+                    del sys.modules[name]
+                raise
+
+    return ShipAddon()
 
 
 def make(name: str, jobs: int, scheduler: str | None) -> Local | Dask:
