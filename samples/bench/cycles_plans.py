@@ -24,15 +24,16 @@ KINDS = ("derived", "defaults")  # the two settings every Cycles point is render
 
 @dataclass(frozen=True)
 class CyclesPath:
-    """One Cycles path as its renderer defines it: what the scene shows (depth, shadows, occluded
-    ambient) and the settings that define the path itself; "derived" adds renderers.cycles_settings.derived_settings
-    and "defaults" Blender's defaults (renderers.cycles_settings.cycles_defaults) with only the total bounces set."""
+    """One Cycles path as its renderer defines it: what the scene shows (depth, shadows, which rays see
+    the ambient: nodes/bsdf.py Ambient) and the settings that define the path itself; "derived" adds
+    renderers.cycles_settings.derived_settings and "defaults" Blender's defaults
+    (renderers.cycles_settings.cycles_defaults) with only the total bounces set."""
 
     name: str
     preset_key: str
     depth: int  # bounces: the renderer's depth (cycles), 0 (matched), Whitted depth - 1 (cycles-whitted)
     shadows: bool
-    occluded: bool
+    ambient: str  # an Ambient value
     defines: dict = field(default_factory=dict)
     options: Callable[[int], dict] = lambda spp: {"spp": spp}
 
@@ -45,21 +46,21 @@ class CyclesPath:
         return {**base, **self.defines, "seed": seed, "use_denoising": denoise}
 
     def render(self, desc, kind: str, spp: int, seed: int = 0, denoise: bool = False) -> Result:
-        from illumination_lab.renderers.cycles import render_cycles  # imports bpy
+        from illumination_lab.renderers.cycles import Ambient, render_cycles  # imports bpy
 
         settings = self.settings(desc, kind, spp, seed, denoise)
-        return render_cycles(desc, spp, self.depth, self.shadows, self.occluded, settings=settings)
+        return render_cycles(desc, spp, self.depth, self.shadows, Ambient(self.ambient), settings=settings)
 
 
 CYCLES_PATHS = {
-    "cycles": CyclesPath("cycles", "shadows", 4, True, True, options=lambda spp: {"spp": spp, "depth": 4}),
-    "cycles-matched": CyclesPath("cycles-matched", "shadows", 0, False, False),
+    "cycles": CyclesPath("cycles", "shadows", 4, True, "occluded", options=lambda spp: {"spp": spp, "depth": 4}),
+    "cycles-matched": CyclesPath("cycles-matched", "shadows", 0, False, "local"),
     "cycles-whitted": CyclesPath(  # what render_cycles_whitted adds to derived_settings: S18 itself
         "cycles-whitted",
         "whitted",
         WHITTED_DEPTH - 1,
         True,
-        False,
+        "traced",
         WHITTED_CYCLES,
         options=lambda spp: {"spp": spp, "depth": WHITTED_DEPTH},
     ),
