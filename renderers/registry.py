@@ -111,6 +111,17 @@ def lazy(module: str, function: str) -> Callable[..., Result]:
     return run
 
 
+def prepare_blender(threads: int = 0) -> bool:
+    """This process ready to render the Blender paths: an empty file with the add-on's data side registered
+    where nothing of it is yet (addon/session.py; a Blender session or a test keeps its open file), and each
+    render capped at `threads` threads (0: Blender's default). True if it registered here."""
+    session = importlib.import_module("..addon.session", __package__)
+    registered = session.prepare()
+    if threads:
+        session.cap_render_threads(threads)
+    return registered
+
+
 @dataclass(frozen=True)
 class Renderer:
     name: str

@@ -11,7 +11,6 @@ BVH and EXR write about 0.15 s a render, samples/bench/profiling.py).
 """
 
 import argparse
-import atexit
 import json
 import os
 import sys
@@ -20,10 +19,10 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import lab
 
-PACKAGE = lab.load()
+lab.load()
 from illumination_lab.core import presets  # noqa: E402
 from illumination_lab.renderers import cycles  # noqa: E402
-from illumination_lab.sheets.executors import cap_render_threads  # noqa: E402
+from illumination_lab.renderers.registry import prepare_blender  # noqa: E402
 
 SPHERES = ("tessellated", "analytic")
 
@@ -48,9 +47,7 @@ def main(argv: list[str]) -> int:
     if not names:
         raise SystemExit(f"deck_floor.py: no Cycles cells in {args.demo / 'renders'}: run the demo first")
     samples = {name: cell_samples(args.demo, name) for name in names}
-    PACKAGE.register()
-    atexit.register(PACKAGE.unregister)
-    cap_render_threads(1)
+    prepare_blender(threads=1)
     print("| preset | samples a pixel | s a sample: mesh, primitive | cell (s): mesh, primitive |")
     print("|---|---|---|---|")
     total = dict.fromkeys(SPHERES, 0.0)

@@ -15,7 +15,6 @@ when imported, as samples/sheets.py does (samples/lab.py).
 
 from __future__ import annotations
 
-import atexit
 import contextlib
 import hashlib
 import importlib
@@ -34,6 +33,7 @@ import numpy as np
 
 from ..core import exr
 from ..core.scene import Scene
+from ..renderers import registry
 from ..renderers.registry import RENDERERS
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -236,20 +236,12 @@ def quiet(fd: int = 1):
 _startup: list[float] = []  # this process's Blender start-up, until its first cell reports it
 
 
-def prepare_blender() -> None:
-    """Register the add-on in an empty file, where it is not registered yet (a fresh process or worker).
-    Where it is (a Blender session, a test), the open file is left alone: renderers build in a scene of
-    their own. The time it took (importing bpy included) goes out with the next cell rendered here."""
+def prepare_blender(threads: int = 0) -> None:
+    """This process ready to render the Blender paths (renderers/registry.py prepare_blender), each render on
+    `threads` threads (0: Blender's default). The time it took (importing bpy included) goes out with the
+    next cell rendered here."""
     start = time.perf_counter()
-    import bpy
-
-    from ..addon.properties import ATTRIBUTE
-
-    if not hasattr(bpy.types.Scene, ATTRIBUTE):
-        bpy.ops.wm.read_factory_settings(use_empty=True)
-        package = importlib.import_module(PACKAGE)
-        package.register()
-        atexit.register(package.unregister)  # bpy 4.2 crashes at exit while an add-on's classes are registered
+    if registry.prepare_blender(threads):
         _startup.append(time.perf_counter() - start)
 
 

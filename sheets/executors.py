@@ -106,21 +106,7 @@ def _init_worker(parent: int, needs_blender: bool, threads: int) -> None:
     if os.getppid() != parent:
         os._exit(1)
     if needs_blender:
-        cells.prepare_blender()
-        cap_render_threads(threads)
-
-
-def cap_render_threads(threads: int) -> None:
-    """Give each worker's renders `threads` threads: Cycles takes every core by default, and N workers each
-    doing so slowed a 2-core sheet down 1.5x. The thread count changes no pixel (bit-identical, checked)."""
-    import bpy
-
-    @bpy.app.handlers.persistent
-    def cap(scene, *_):
-        scene.render.threads_mode = "FIXED"
-        scene.render.threads = threads
-
-    bpy.app.handlers.render_pre.append(cap)
+        cells.prepare_blender(threads)
 
 
 class Dask:
@@ -289,9 +275,7 @@ def setup_worker(worker, render_threads: int = 0) -> None:
         log.addHandler(handler)
         log.setLevel(logging.INFO)
         log.propagate = False
-    cells.prepare_blender()
-    if render_threads:
-        cap_render_threads(render_threads)
+    cells.prepare_blender(render_threads)
     log.info("worker %s ready: Blender %s, code %s", worker.address, cells.blender_version(), cells.code_version()[:12])
 
 
