@@ -369,6 +369,19 @@ def _planar_shadows(desc: Scene, scene, coll, created, materials) -> None:
     modifier.node_group = tree  # it reads casters, light and ground through Object Info: live as they move
 
 
+def far_clip(desc: Scene) -> float:
+    """The camera's clip end: twice the farthest any object reaches from the camera (a sphere's proxy, a
+    plane's corner), and at least Blender's 1000. The references clip at the start only; a fixed end of
+    1000 cut a sphere 2000 away out of every Blender render."""
+    eye = np.asarray(desc.camera.matrix_world, float)[:3, 3]
+    reach = [
+        float(np.linalg.norm(np.asarray(ob.center, float) - eye))
+        + (ob.size / math.sqrt(2.0) if ob.shape == "plane" else proxy.SCALE * ob.radius)
+        for ob in desc.objects
+    ]
+    return max(1000.0, 10.0 * desc.camera.clip_start, 2.0 * max(reach, default=0.0))
+
+
 def _camera(desc: Scene, scene, coll, created) -> None:
     c = desc.camera
     data = _new(created, bpy.data.cameras, "IL Camera")
@@ -377,7 +390,7 @@ def _camera(desc: Scene, scene, coll, created) -> None:
     data.angle_x = c.fov_x  # an orthographic camera keeps its angle too, for a switch to perspective
     data.ortho_scale = c.ortho_scale
     data.clip_start = c.clip_start
-    data.clip_end = max(1000.0, 10.0 * c.clip_start)
+    data.clip_end = far_clip(desc)
     obj = _new(created, bpy.data.objects, "IL Camera", data)
     coll.objects.link(obj)
     place(obj, c.matrix_world)
