@@ -8,8 +8,11 @@ shader's value at the point the ray hit.
 
 from __future__ import annotations
 
+import os
+import sys
 import tempfile
 import time
+from contextlib import ExitStack
 from pathlib import Path
 
 import bpy
@@ -19,7 +22,11 @@ from ..addon.describe import described_objects
 from ..addon.properties import tag_model
 from ..core import exr, illumination
 from ..nodes import sphere
+from .registry import CannotRender
 
+# What Cycles logs (on stdout in 5.x, stderr before) when a shader needs more than its SVM stack's 255 floats:
+# it compiles the shader anyway, its values read from the wrong slots, and renders a plausible wrong image.
+SVM_OVERFLOW = "out of SVM stack space"
 PASSES = ("Combined", "Depth", "Position", "Normal", "IndexOB", "Debug Sample Count")  # the last: adaptive Cycles
 
 
@@ -90,8 +97,14 @@ def render_passes(scene: bpy.types.Scene, objects=None, normalize: bool = True) 
         path = Path(tmp) / "passes.exr"
         scene.render.filepath = str(path)
         start = time.perf_counter()
-        bpy.ops.render.render(write_still=True, scene=scene.name)
+        log = render_logged(scene)
         seconds = time.perf_counter() - start
+        if SVM_OVERFLOW in log:
+            too_big = sorted({line.split('"')[1] for line in log.splitlines() if SVM_OVERFLOW in line and '"' in line})
+            raise CannotRender(
+                f"Cycles ran out of SVM stack space (255 floats) compiling the shader(s) {too_big}: "
+                "their image would be wrong; use fewer lights or simpler materials"
+            )
         layers = exr.read_passes(path)
     passes = {name: layers[name] for name in PASSES if name in layers}
     if "IndexOB" in passes:  # EEVEE has no object-index pass
@@ -106,3 +119,30 @@ def render_passes(scene: bpy.types.Scene, objects=None, normalize: bool = True) 
         rgba = illumination.normalize_image(rgba)
     passes["rgba"] = rgba
     return passes, seconds
+
+
+def render_logged(scene: bpy.types.Scene) -> str:
+    """Render `scene` (write_still), returning what Blender wrote to stdout and stderr meanwhile, which is
+    passed on as it was (an interrupted render's too): Cycles reports a shader it could not compile only there."""
+    text = []
+    for stream in (sys.stdout, sys.stderr):
+        stream.flush()
+    with ExitStack() as stack:
+        logs = {fd: stack.enter_context(tempfile.TemporaryFile()) for fd in (1, 2)}  # unnamed: nothing left behind
+        saved = {fd: os.dup(fd) for fd in logs}
+        try:
+            for fd, log in logs.items():
+                os.dup2(log.fileno(), fd)
+            bpy.ops.render.render(write_still=True, scene=scene.name)
+        finally:
+            for stream in (sys.stdout, sys.stderr):
+                stream.flush()
+            for fd, log in logs.items():
+                os.dup2(saved[fd], fd)
+                os.close(saved[fd])
+                log.seek(0)
+                data = log.read()
+                text.append(data.decode(errors="replace"))
+                while data:
+                    data = data[os.write(fd, data) :]
+    return "".join(text)

@@ -76,10 +76,14 @@ def renders_anything(desc) -> str | None:
     return None
 
 
+class CannotRender(ValueError):
+    """A scene beyond a renderer's limits, found before or during its run; the message says which limit."""
+
+
 def refuse(reason: str | None) -> None:
     """A run() meeting a scene beyond its renderer's limits (a caller that did not ask cannot_render first)."""
     if reason:
-        raise ValueError(reason)
+        raise CannotRender(reason)
 
 
 def projected_limits(desc) -> str | None:

@@ -26,7 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import lab
 
 PACKAGE = lab.load()
-from illumination_lab.renderers.registry import OPTIONS, RENDERERS, conflict, stated_options  # noqa: E402  (importing it needs no bpy)
+from illumination_lab.renderers.registry import OPTIONS, RENDERERS, CannotRender, conflict, stated_options  # noqa: E402  (importing it needs no bpy)
 
 
 class Parser(argparse.ArgumentParser):
@@ -159,7 +159,10 @@ def main(argv: list[str]) -> int:
 
     options = {k: getattr(args, k) for k in OPTIONS if getattr(args, k) is not None}
     options = stated_options(args.renderer, options, args.preset)  # a preset's Cycles target, unless told
-    result = renderer.run(desc, **options)
+    try:
+        result = renderer.run(desc, **options)
+    except CannotRender as err:  # a limit only the render itself finds (Cycles' shader compiler)
+        Parser().error(f"--renderer {args.renderer} cannot render {args.preset or args.scene}: {err}")
     scene = result.scene.to_dict()
     exr.write_render(args.out, result.rgba, scene, args.renderer, result.seconds, result.settings, preset=args.preset)
     print(f"{args.renderer} {args.preset or args.scene}: {result.seconds['render']:.3f} s -> {args.out} (+ .json)")
