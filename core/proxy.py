@@ -33,6 +33,13 @@ def _inscribed(segments: int, rings: int) -> float:
 
 SCALE = GAP / _inscribed(SEGMENTS, RINGS)  # the proxy's vertex radius over the sphere's: 1.0148
 
+# How far float32 may put Cycles' sample on a proxy, per camera-space coordinate, relative to |camera| + |P|:
+# Cycles' hit (the camera's float32 location plus t d, d 2 u off) and its float32 world-to-camera
+# transform (3 products and 3 sums on terms no larger than |P| and |camera|): 8 u (bounds.DEPTH, derived
+# for the same transform there).
+SAMPLE_ERROR = 8.0 * 2.0**-24
+PIXEL_SHARE = 0.5  # past half a pixel, a sample may lie in a neighbour's square: that pixel's ray, not its own
+
 
 def proxy_mesh(radius: float) -> PolyMesh:
     """A UV sphere around the origin whose every face is at least GAP x `radius` from it."""
@@ -156,3 +163,41 @@ def _same_side(plane, centre: np.ndarray, radius: float, eye: np.ndarray) -> boo
     """Whether the whole sphere and the camera lie on one side of the plane (touching it allowed)."""
     height, eye_height = centre[2] - plane.center[2], eye[2] - plane.center[2]
     return abs(height) >= radius and height * eye_height > 0.0
+
+
+def float32_limit(desc: Scene) -> str | None:
+    """Why the node path cannot show some sphere exactly, in one line, or None: float32 may move Cycles'
+    sample on its proxy by half a pixel or more, so the shader, which finds its pixel from the sample
+    (nodes/sphere.py), would show a neighbour's ray (docs/conventions.md, "The node path's limits").
+
+    The sample's camera-space x, y and z are off by up to SAMPLE_ERROR (|camera| + |P|); the tangent
+    a = x / z then by that times (1 + |a|) / z, in pixels that over the pitch (orthographic: x over the
+    pitch). |P| is at most |C| + the proxy's reach; z at least the sample's least view depth: the proxy's
+    nearest point seen from outside it, else (a ray leaves a convex proxy beyond its closest approach to C)
+    the closest approach of a ray meeting the sphere, and never less than the clip start."""
+    eye = frame(desc.camera)[0]
+    w, h = desc.camera.resolution
+    pitch = pixel_centres(desc.camera)[2]
+    ortho = desc.camera.type == "ORTHO"
+    slope = 0.0 if ortho else pitch * float(np.hypot(w, h)) / 2.0  # |a| at the image's corners
+    exact = exact_materials(desc)
+    for k, ob in enumerate(desc.objects):
+        if ob.material not in exact:
+            continue
+        centre = np.asarray(ob.center, float)
+        reach, away = SCALE * ob.radius, float(np.linalg.norm(centre - eye))
+        error = SAMPLE_ERROR * (float(np.linalg.norm(eye)) + float(np.linalg.norm(centre)) + reach)
+        if ortho:
+            pixels = error / pitch
+        else:
+            nearest = away - reach if away > reach else np.sqrt(max(away * away - ob.radius**2, 0.0))
+            depth = max(desc.camera.clip_start, nearest / float(np.hypot(1.0, slope)))
+            pixels = error * (1.0 + slope) / (depth * pitch)
+        if pixels >= PIXEL_SHARE:
+            return (
+                f"objects[{k}] ({ob.name!r}): float32 may move its pixels' samples {pixels:.2g} px "
+                f"({SAMPLE_ERROR / 2.0**-24:g} u of |camera| + |point| = {error:.3g} units), and {PIXEL_SHARE:g} px "
+                "or more shows a neighbour's ray; bring the camera and the sphere nearer the origin, or use "
+                "spheres=tessellated"
+            )
+    return None

@@ -9,6 +9,7 @@ import bpy
 
 from ..addon import build, describe
 from ..addon.build import BuildSpec, Graphs, Shadows, Spheres
+from ..core import proxy
 from ..core.scene import Scene
 from .passes import configure_emission_path, render_passes
 from .registry import projected_limits, refuse
@@ -23,6 +24,8 @@ def render_nodes(desc: Scene, spp: int = 1, graphs: str = Graphs.CONSTANT, spher
     "analytic" intersects each sphere exactly in the shader (nodes/sphere.py), "tessellated" renders
     its segments x rings mesh."""
     graphs, spheres = Graphs(graphs), Spheres(spheres)
+    if spheres == Spheres.ANALYTIC and spp == 1:  # more samples keep their own rays: nothing to snap
+        refuse(proxy.float32_limit(desc))
     start = time.perf_counter()
     live = graphs == Graphs.LIVE
     scene = build.lab_scene() if live else build.scratch_scene()
