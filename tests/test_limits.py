@@ -136,6 +136,23 @@ def test_a_far_sphere_on_a_ground_reaching_far_renders_exactly(bpy, graphs):
     check_exact(render_nodes(far_scene(2000.0, 200.0, ground=True), graphs=graphs))
 
 
+@pytest.mark.parametrize("radius, gap", [(1.0e4, 20.0), (1.0e4, 1.0), (1.0e3, 5.0)])
+def test_a_huge_sphere_close_by_renders_exactly(bpy, radius, gap):
+    """The camera `gap` from a sphere of `radius`, its near surface filling the view."""
+    centre = (0.0, radius + gap, 0.0)
+    desc = Scene(
+        camera=presets.look_at((0.0, 0.0, 0.3), (0.0, gap, 0.0), (64, 32)),
+        objects=[Object(name="S", material="m", center=centre, radius=radius)],
+        materials={"m": Material(ka=0.3, kd=0.6, ks=0.5, n=20.0)},
+        lights=[Light(name="L", location=(5.0, gap / 2.0, 5.0))],
+        ambient=(0.4, 0.4, 0.4),
+        options=Options(),
+    )
+    result = render_nodes(desc)
+    assert (result.rgba[..., 3] > 0).all()
+    check_exact(result)
+
+
 @pytest.mark.parametrize("distance, radius", [(2000.0, 200.0), (1.0e5, 1.0e4)])
 def test_tessellated_spheres_far_away_cover_what_the_reference_covers(bpy, distance, radius):
     desc = far_scene(distance, radius)
