@@ -363,6 +363,7 @@ SLIDES: dict[str, Preset] = {  # the lecture's scenes, in its order: the slide d
             _antialias,
         ),
         *model_presets("ggx"),  # Walter et al. 2007
+        *model_presets("toon-diffuse"),  # Blender Toon BSDF
     )
 }
 

@@ -1,0 +1,186 @@
+"""Blender's Toon BSDF, as the Cycles closure Blender 5.0 ships computes it (kernel/closure/bsdf_toon.h,
+adapted from OSL, set up by svm/closure.h from the node's Size and Smooth): two models, one per term,
+since the node's `component` picks the closure, the bounce kind and the axis of the lobe.
+
+    theta_max = clamp(size, 1e-5, 1) pi/2,  w = saturate(smooth) pi/2,  s = min(theta_max + w, pi/2)
+    i(a) = 1 for a < theta_max;  1 - (a - theta_max) / w for a < theta_max + w;  0 beyond
+    eval = i(a) / (2 pi (1 - cos s))  for a < s, else 0: the cone's uniform pdf times the ramp
+
+`toon-diffuse` (component DIFFUSE) takes a = acos(max(N.L, 0)), the light's angle from N: a band of
+constant light, no N.L falloff. `toon-glossy` (GLOSSY) takes a = acos(max(R.V, 0)), R the mirror of the
+light (S6; Cycles mirrors the viewer, the same cosine), on the side both lit and seen. Cycles' 1 - cos s
+is s^2 / 2 for s <= 0.02 (one_minus_cos).
+
+Under I = I_L pi f (N.L) (docs/conventions.md) a BSDF node of colour C computes C eval, so the term is
+C pi eval = C i(a) / (2 (1 - cos s)): the closure is normalised over its cone, so a smaller size is a
+brighter band (k_d I_L / (2 (1 - cos 45 deg)) = 1.71 k_d I_L at size 0.5). The counterpart, the Toon
+BSDF of that component, Size and Smooth, of colour k_d O_d or k_s O_s, is exact.
+"""
+
+import math
+
+import numpy as np
+
+from ..fold import is_constant
+from ..parameters import Param
+from .base import Counterpart, ReflectionModel, SphereRow
+
+HALF_PI = math.pi / 2.0
+SIZE_FLOOR = 1.0e-5  # bsdf_toon_setup_common clamps the size to [1e-5, 1]
+TAYLOR_BELOW = 0.02  # one_minus_cos: below this cone angle, s^2 / 2
+
+
+def size_param(component: str) -> Param:
+    return Param(
+        f"{component}_toon_size",
+        f"{component.title()} Toon Size",
+        0.5,  # the node's own default, as Smooth's 0
+        0.0,
+        1.0,
+        f"Size of the {component} Toon band: its full-light angle over 90 degrees (Cycles' Toon BSDF Size)",
+        "FACTOR",
+    )
+
+
+def smooth_param(component: str) -> Param:
+    return Param(
+        f"{component}_toon_smooth",
+        f"{component.title()} Toon Smooth",
+        0.0,
+        0.0,
+        1.0,
+        f"Smooth of the {component} Toon band: the angle over 90 degrees of its linear fall to 0; 0 is a hard edge",
+        "FACTOR",
+    )
+
+
+def toon(cosine, size, smooth):
+    """pi eval for the cosine of the angle a from the lobe's axis (N or R), per bsdf_toon.h."""
+    theta = np.clip(size, SIZE_FLOOR, 1.0) * HALF_PI
+    w = np.clip(smooth, 0.0, 1.0) * HALF_PI
+    a = np.arccos(np.clip(cosine, 0.0, 1.0))  # safe_acosf(fmaxf(cos, 0))
+    reach = np.minimum(theta + w, HALF_PI)  # the cone the closure samples
+    ramp = 1.0 - (a - theta) / np.where(w > 0.0, w, 1.0)  # used only where w > 0: theta <= a < theta + w
+    band = np.where(a < theta, 1.0, np.where(a < theta + w, ramp, 0.0))
+    one_minus_cos = np.where(reach > TAYLOR_BELOW, 1.0 - np.cos(reach), 0.5 * (reach * reach))
+    # Where cos <= 0, a = pi/2 is never below the cone's angle: 0 in any arithmetic; said here, so that the
+    # float32 bound (core/bounds.py) knows it too, rather than taking both sides of a < pi/2 there.
+    return np.where(a < reach, band, 0.0) * (cosine > 0.0) * (0.5 / one_minus_cos)
+
+
+def select(g, flag, yes, no):
+    """flag ? yes : no for a 0 or 1 flag, exact: yes 1 + no 0 (the node Divide keeps both finite)."""
+    return g.add(g.mul(flag, yes), g.mul(g.math("SUBTRACT", 1.0, flag), no))
+
+
+def toon_nodes(g, cosine, size, smooth):
+    theta = g.mul(g.math("MINIMUM", g.math("MAXIMUM", size, SIZE_FLOOR), 1.0), HALF_PI, label="θ max")
+    w = g.mul(g.math("MAXIMUM", smooth, 0.0, clamp=True), HALF_PI, label="smooth angle")
+    a = g.math("ARCCOSINE", g.math("MAXIMUM", cosine, 0.0, clamp=True), label="angle")
+    reach = g.math("MINIMUM", g.add(theta, w), HALF_PI, label="cone angle")
+    band = 0.0  # a hard edge (w = 0) has no ramp
+    if not is_constant(w, 0.0):
+        ramp = g.math("SUBTRACT", 1.0, g.math("DIVIDE", g.math("SUBTRACT", a, theta), w), label="ramp")
+        band = g.mul(g.math("LESS_THAN", a, g.add(theta, w)), ramp)
+    band = select(g, g.math("LESS_THAN", a, theta), 1.0, band)
+    cone = g.math("SUBTRACT", 1.0, g.math("COSINE", reach))
+    taylor = g.mul(0.5, g.mul(reach, reach))
+    one_minus_cos = select(g, g.math("GREATER_THAN", reach, TAYLOR_BELOW), cone, taylor)
+    gain = g.math("DIVIDE", 0.5, one_minus_cos, label="1 / (2 (1 − cos s))")
+    inside = g.mul(g.math("LESS_THAN", a, reach), g.math("GREATER_THAN", cosine, 0.0), label="in the cone")
+    return g.mul(g.mul(inside, band), gain, label="π eval")
+
+
+def diffuse_numpy(d, colour, params):
+    return colour * toon(d.NL, params["diffuse_toon_size"], params["diffuse_toon_smooth"])
+
+
+def diffuse_nodes(g, d, colour, params):
+    value = toon_nodes(g, d.NL, params["diffuse_toon_size"], params["diffuse_toon_smooth"])
+    return g.scale(colour, value, label="k_d O_d π eval (toon)")
+
+
+def glossy_numpy(d, colour, params):
+    value = toon(d.RV, params["glossy_toon_size"], params["glossy_toon_smooth"])
+    return colour * (value * (d.lit * d.seen))
+
+
+def glossy_nodes(g, d, colour, params):
+    value = toon_nodes(g, d.RV, params["glossy_toon_size"], params["glossy_toon_smooth"])
+    both = g.mul(d.lit, d.seen, label="lit and seen")
+    return g.scale(colour, g.mul(value, both), label="k_s O_s π eval (toon)")
+
+
+def counterpart(component: str, scatters: str) -> Counterpart:
+    key = component.lower()
+    return Counterpart(
+        "ShaderNodeBsdfToon",
+        scatters,
+        lambda params: {"Size": params[f"{key}_toon_size"], "Smooth": params[f"{key}_toon_smooth"]},
+        {"component": component},
+        exact=True,
+        note=f"Cycles' Toon BSDF, {key}, at this Size and Smooth: the model is its closure",
+    )
+
+
+SOURCE = "Blender Toon BSDF (Cycles 5.0 bsdf_toon.h, from OSL)"
+# The lecture's Phong sphere (T4's left: k_a = k_d = 0.4, k_s = 0.8, n = 20) beside toon spheres of the
+# same coefficients: a hard band and highlight, then the same softened.
+TOON = {"ka": 0.4, "kd": 0.4, "ks": 0.8, "diffuse": "toon-diffuse", "specular": "toon-glossy"}
+HARD = {"diffuse_toon_size": 0.5, "glossy_toon_size": 0.2}
+SOFT = {**HARD, "diffuse_toon_smooth": 0.15, "glossy_toon_smooth": 0.05}
+
+DIFFUSE = ReflectionModel(
+    name="toon-diffuse",
+    term="diffuse",
+    title="Toon (diffuse)",
+    source=SOURCE,
+    params=(size_param("diffuse"), smooth_param("diffuse")),
+    numpy=diffuse_numpy,
+    nodes=diffuse_nodes,
+    counterpart=counterpart("DIFFUSE", "diffuse"),
+    presets=(
+        SphereRow(
+            "toon",
+            "T4; Blender Toon BSDF",
+            "Toon against Phong",
+            "T4's Phong sphere (k_a 0.4, k_d 0.4, k_s 0.8, n 20) beside Toon diffuse size 0.5 and glossy size 0.2,"
+            " hard (smooth 0) and soft (0.15, 0.05)",
+            ({"ka": 0.4, "kd": 0.4, "ks": 0.8, "n": 20.0}, {**TOON, **HARD}, {**TOON, **SOFT}),
+            names=("Phong", "Hard", "Soft"),
+        ),
+    ),
+)
+
+GLOSSY = ReflectionModel(
+    name="toon-glossy",
+    term="specular",
+    title="Toon (glossy)",
+    source=SOURCE,
+    params=(size_param("glossy"), smooth_param("glossy")),
+    numpy=glossy_numpy,
+    nodes=glossy_nodes,
+    counterpart=counterpart("GLOSSY", "glossy"),
+    presets=(
+        SphereRow(
+            "toon-glossy",
+            "T4; Blender Toon BSDF",
+            "Toon highlights",
+            "T4's Lambert diffuse (k_a 0.4, k_d 0.4) with a Toon glossy highlight of k_s 0.2, size 0.1 / 0.2 / 0.35,"
+            " smooth 0 / 0.05 / 0.15",
+            tuple(
+                {
+                    "ka": 0.4,
+                    "kd": 0.4,
+                    "ks": 0.2,
+                    "specular": "toon-glossy",
+                    "glossy_toon_size": size,
+                    "glossy_toon_smooth": smooth,
+                }
+                for size, smooth in ((0.1, 0.0), (0.2, 0.05), (0.35, 0.15))
+            ),
+        ),
+    ),
+)
+
+MODELS = (DIFFUSE, GLOSSY)  # this file's two models, one per term
