@@ -1,0 +1,177 @@
+"""Blender's Toon BSDF (core/reflection/toon.py): hand values of the closure's formula (bsdf_toon.h) at
+chosen angles, worked here in degrees and solid angles; its edge cases; the diffuse band's directional
+albedo against its closed form; the node graphs within the derived bound of numpy; and Cycles' own Toon
+BSDF, rendered at one sample in a scene of several objects with ambient on, within the derived float32
+bound of numpy on every covered pixel."""
+
+import math
+
+import numpy as np
+import pytest
+
+from illumination_lab.core import bounds, presets, reference, reflection
+from illumination_lab.core.energy import albedo_and_error
+from illumination_lab.core.interval import Interval
+from illumination_lab.core.reflection import toon
+from illumination_lab.core.scene import Scene
+from illumination_lab.renderers.registry import RENDERERS
+from support import assert_within_bound, direction, factor, render_live
+
+DIFFUSE, GLOSSY = toon.DIFFUSE, toon.GLOSSY
+
+
+def cone(degrees: float) -> float:
+    """The solid angle of a cone of half-angle `degrees`: 2 pi (1 - cos)."""
+    return 2.0 * math.pi * (1.0 - math.cos(math.radians(degrees)))
+
+
+def diffuse(size, smooth=0.0):
+    return {"diffuse_toon_size": size, "diffuse_toon_smooth": smooth}
+
+
+def glossy(size, smooth=0.0):
+    return {"glossy_toon_size": size, "glossy_toon_smooth": smooth}
+
+
+# (light's angle from N in degrees, size, smooth, pi eval by hand): Size and Smooth are fractions of 90
+# degrees; full light inside Size, a linear fall over Smooth, the cone Size + Smooth sampled uniformly, so
+# eval = ramp / solid angle and the term pi eval.
+HAND = [
+    (30.0, 0.5, 0.0, math.pi / cone(45.0)),  # inside the band: 1 / (2 - sqrt 2) = 1.7071
+    (44.9, 0.5, 0.0, math.pi / cone(45.0)),
+    (45.1, 0.5, 0.0, 0.0),  # past a hard edge
+    (54.0, 0.5, 0.2, 0.5 * math.pi / cone(63.0)),  # halfway down the 18-degree ramp from 45 to 63
+    (60.3, 0.5, 0.2, 0.15 * math.pi / cone(63.0)),
+    (63.5, 0.5, 0.2, 0.0),
+    (89.0, 1.0, 0.0, 0.5),  # the whole hemisphere: pi / (2 pi)
+    (89.0, 0.8, 0.5, (1.0 - 17.0 / 45.0) * 0.5),  # the ramp runs to 117 degrees, the cone stops at 90
+]
+
+
+@pytest.mark.parametrize(("degrees", "size", "smooth", "want"), HAND)
+def test_hand_values_of_the_diffuse_band(degrees, size, smooth, want):
+    got = factor(DIFFUSE, direction(math.radians(degrees), 1.0), direction(0.3, 2.0), diffuse(size, smooth))
+    assert got == pytest.approx(want, rel=1e-12, abs=1e-15)
+
+
+@pytest.mark.parametrize(("degrees", "size", "smooth", "want"), HAND[:6])
+def test_hand_values_of_the_glossy_highlight_about_the_mirror_direction(degrees, size, smooth, want):
+    """The same angles, now between V and the mirror direction R of L: L at 10 degrees from N, so R at 10
+    degrees on the other side, and V swung from R towards L by `degrees` in the plane of incidence."""
+    L, V = direction(math.radians(10.0), math.pi), direction(math.radians(10.0 - degrees))
+    got = factor(GLOSSY, L, V, glossy(size, smooth))
+    assert got == pytest.approx(want, rel=1e-12, abs=1e-15)
+
+
+def test_a_small_cone_takes_cycles_taylor_form():
+    """Below a cone angle of 0.02 rad Cycles' one_minus_cos is s^2 / 2: size 0.01 is s = 0.0157 rad, pi eval
+    = 1 / s^2 = 4052.8 at the pole, s^2 / 12 = 2.1e-5 below 1 / (2 (1 - cos s)); size 0 is Cycles' floor 1e-5."""
+    s = 0.01 * math.pi / 2.0
+    got = factor(DIFFUSE, direction(0.0), direction(0.3), diffuse(0.01))
+    assert got == pytest.approx(1.0 / s**2, rel=1e-12)
+    assert got / (0.5 / (1.0 - math.cos(s))) - 1.0 == pytest.approx(-(s**2) / 12.0, rel=1e-3)
+    floor = 1.0e-5 * math.pi / 2.0
+    assert factor(DIFFUSE, direction(0.0), direction(0.3), diffuse(0.0)) == pytest.approx(1.0 / floor**2, rel=1e-9)
+    assert factor(DIFFUSE, direction(2.0 * floor), direction(0.3), diffuse(0.0)) == 0.0
+
+
+@pytest.mark.parametrize(
+    ("model", "L", "V", "params", "why"),
+    [
+        (DIFFUSE, (1.0, 0.0, 0.0), direction(0.3), diffuse(1.0, 1.0), "N.L = 0, the widest band"),
+        (DIFFUSE, direction(1.7), direction(0.3), diffuse(1.0, 1.0), "N.L < 0"),
+        (GLOSSY, direction(0.3, math.pi), direction(1.7), glossy(1.0, 1.0), "N.V < 0"),
+        (GLOSSY, direction(1.7, math.pi), direction(0.3), glossy(1.0, 1.0), "N.L < 0"),
+        (GLOSSY, direction(0.4, math.pi), direction(1.2, math.pi), glossy(1.0, 1.0), "R.V < 0: the cone ends at 90"),
+    ],
+)
+def test_nothing_outside_the_hemisphere_or_the_cone(model, L, V, params, why):
+    assert factor(model, np.asarray(L, float), V, params) == 0.0, why
+
+
+def test_the_diffuse_band_is_seen_alike_from_every_side():
+    """No N.V in the diffuse closure: the same value at every view, the light held."""
+    L = direction(0.5, 0.7)
+    values = factor(DIFFUSE, L, direction(np.linspace(0.0, 1.5, 7), np.linspace(0.0, 6.0, 7)), diffuse(0.4, 0.3))
+    np.testing.assert_array_equal(values, values[0])
+
+
+@pytest.mark.parametrize(("size", "smooth"), [(0.5, 0.0), (0.3, 0.4), (0.7, 0.3), (0.2, 0.1)])
+def test_the_diffuse_albedo_is_the_cones_closed_form(size, smooth):
+    """The closure is the cone's uniform pdf times the ramp, so its albedo is int ramp dw / solid angle:
+    1 at smooth 0; with theta = size pi/2, w = smooth pi/2 and theta + w <= pi/2, integrating the ramp's
+    sin a by parts, E = (1 - (sin(theta + w) - sin theta) / w) / (1 - cos(theta + w)) (below 1)."""
+    theta, w = size * math.pi / 2.0, smooth * math.pi / 2.0
+    want = 1.0 if w == 0 else (1.0 - (math.sin(theta + w) - math.sin(theta)) / w) / (1.0 - math.cos(theta + w))
+    value, error = albedo_and_error(DIFFUSE, diffuse(size, smooth), 0.4)
+    assert error < 2e-3 and value == pytest.approx(want, abs=2.0 * error + 1e-6), (value, error, want)
+
+
+# (cosine, how far float32 may move it, size, smooth, the band's value): a hard edge at 45 degrees; the horizon of
+# the widest band, where float32's acos(1e-8) is pi/2, no longer inside the cone capped at pi/2 (Cycles'
+# angle < sample_angle), and float64's is just inside it.
+FLIPS = [(math.cos(math.pi / 4.0), 1e-7, 0.5, 0.0, math.pi / cone(45.0)), (1e-8, 1e-9, 1.0, 1.0, 0.5)]
+
+
+@pytest.mark.parametrize(("cosine", "reach", "size", "smooth", "gain"), FLIPS, ids=["hard-edge", "horizon"])
+def test_where_float32_may_flip_a_comparison_the_bound_takes_both_sides(cosine, reach, size, smooth, gain):
+    """The float32 bound (core/bounds.py) runs this same numpy on intervals: a cosine within float32's reach
+    of an edge may fall on either side, and the bound is the hull [0, gain], each end widened by its
+    rounding; float32 and float64 evaluations at either end, which reach both values, lie in it. A cosine
+    whose interval clears the edge keeps a narrow bound."""
+    got = toon.toon(Interval.around(np.array([cosine]), absolute=reach), size, smooth)
+    assert got.lo[0] == pytest.approx(0.0, abs=1e-6) and got.hi[0] == pytest.approx(gain, rel=1e-5)
+    ends = [np.array([c]) for c in (cosine - reach, cosine + reach)]
+    values = [toon.toon(x.astype(dtype), dtype(size), dtype(smooth))[0] for x in ends for dtype in (np.float32, float)]
+    assert all(got.lo[0] <= v <= got.hi[0] for v in values) and min(values) == 0.0 < max(values)
+    clear = toon.toon(Interval.around(np.array([cosine + 1e-4]), absolute=reach), size, smooth)
+    assert clear.hi[0] - clear.lo[0] < 1e-5 * gain
+
+
+def toon_scene(res=(128, 64)) -> Scene:
+    """The `toon` preset with its Phong sphere a third toon (a band whose ramp passes 90 degrees: the
+    cone's cap), coloured, both toon models on every sphere, ambient on, no saturation."""
+    desc = presets.get("toon").scene(res)
+    desc.options.saturation = "none"
+    wide = desc.materials["phong"].with_models(diffuse="toon-diffuse", specular="toon-glossy")
+    wide.params = {**diffuse(0.8, 0.5), **glossy(0.35, 0.3)}
+    desc.materials["phong"] = wide
+    for m, od in zip(desc.materials.values(), ((0.9, 0.5, 0.2), (0.2, 0.6, 1.0), (1.0, 1.0, 1.0)), strict=True):
+        m.Od, m.Os = od, (1.0, 0.9, 0.7)
+    return Scene.from_dict(desc.to_dict())  # through the gate
+
+
+@pytest.mark.parametrize("preset", ["toon", "toon-glossy", "scene"])
+def test_the_node_graphs_render_numpy_within_the_derived_bound(bpy, preset):
+    desc = toon_scene() if preset == "scene" else presets.get(preset).scene((128, 64))
+    desc.options.saturation = "none"
+    for result in (RENDERERS["nodes"].run(desc), render_live(desc)):
+        assert assert_within_bound(result) < 0.5
+    m = desc.materials[desc.objects[-1].material]
+    group = bpy.data.node_groups[f"IL Point Light [{m.diffuse} + {m.specular}]"]
+    names = {s.name for s in group.interface.items_tree if s.in_out == "INPUT"}
+    assert {p.label for key in (m.diffuse, m.specular) for p in reflection.MODELS[key].params} <= names
+
+
+def test_cycles_toon_bsdf_is_this_model_on_every_covered_pixel(bpy):
+    """One sample at each pixel centre, direct light from the one point light, ambient on (k_a 0.4, seen by
+    camera rays only): every covered pixel lies within bounds.cycles_bound of the model on the render's
+    own passes. No pixel is left out: the Toon closure takes the shading normal as it is (no bump map
+    correction). A ramp edge where float32 may decide a comparison either way is bounded by the hull of
+    both sides, a band the bound derives (docs/conventions.md, "The Toon counterparts")."""
+    desc = toon_scene()
+    assert len(desc.objects) == 3 and desc.options.ambient and all(m.ka > 0 for m in desc.materials.values())
+    result = RENDERERS["cycles-matched"].run(desc, spp=1)
+    p = result.passes
+    P, N, index = p["Position"].astype(float), p["Normal"].astype(float), p["index"]
+    bound = bounds.cycles_bound(desc, P, N, index)
+    ref = reference.shade_passes(desc, P, N, index)[..., :3]
+    covered = result.rgba[..., 3] > 0
+    rgb = result.rgba[..., :3].astype(float)
+    outside = ((rgb < bound.lo) | (rgb > bound.hi)) & covered[..., None]
+    worst = np.abs(rgb - ref)[covered].max()
+    assert not outside.any(), f"{outside.sum()} values outside the derived bound; largest error {worst:.3g}"
+    band = ((bound.hi - bound.lo) > 1e-3 * np.maximum(np.abs(ref), 1.0)).any(axis=-1) & covered
+    assert covered.sum() > 2000 and band.sum() <= 0.01 * covered.sum(), (covered.sum(), band.sum())
+    assert ref[covered].max() > 5.0 and worst < 1e-4  # the glossy band's 1 / (2 (1 - cos s)) ~ 10 at its peak
+    assert bounds.share(bound, ref, rgb, covered[..., None] & (ref > 1e-6)) < 0.5
