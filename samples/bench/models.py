@@ -2,8 +2,8 @@
 configuration's local preset (`rgb`: three spheres, one point light), rendered by the numpy reference and
 by the node path (constant graphs), timed in the same rounds as the baseline, the numpy reference of the
 preset itself (Lambert and Phong), so that each cost is a ratio to the baseline. A model whose Cycles
-counterpart is exact there (Counterpart.is_exact: lambert, oren-nayar-cycles, beckmann and ggx at F0 = 1)
-is also rendered by `cycles-matched` at one sample, lit by that term alone (then every lobe is exact);
+counterpart is exact there (Counterpart.is_exact: lambert, oren-nayar-cycles, beckmann and ggx at F0 = 1,
+the toons) is also rendered by `cycles-matched` at one sample, lit by that term alone (then every lobe is exact);
 the sample sits at the pixel centre and so lands on the local model: its time and its error, beside the
 node path's.
 
