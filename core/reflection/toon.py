@@ -24,6 +24,7 @@ import numpy as np
 from ..fold import is_constant
 from ..parameters import Param
 from .base import Counterpart, ReflectionModel, SphereRow
+from .oren_nayar_cycles import select
 
 HALF_PI = math.pi / 2.0
 SIZE_FLOOR = 1.0e-5  # bsdf_toon_setup_common clamps the size to [1e-5, 1]
@@ -66,11 +67,6 @@ def toon(cosine, size, smooth):
     # Where cos <= 0, a = pi/2 is never below the cone's angle: 0 in any arithmetic; said here, so that the
     # float32 bound (core/bounds.py) knows it too, rather than taking both sides of a < pi/2 there.
     return np.where(a < reach, band, 0.0) * (cosine > 0.0) * (0.5 / one_minus_cos)
-
-
-def select(g, flag, yes, no):
-    """flag ? yes : no for a 0 or 1 flag, exact: yes 1 + no 0 (the node Divide keeps both finite)."""
-    return g.add(g.mul(flag, yes), g.mul(g.math("SUBTRACT", 1.0, flag), no))
 
 
 def toon_nodes(g, cosine, size, smooth):
