@@ -19,6 +19,7 @@ from . import (
     oren_nayar_cycles,
     phong,
     phong_normalized,
+    toon,
     ward,
     ward_1992,
 )
@@ -39,6 +40,7 @@ MODELS: dict[str, ReflectionModel] = {
         ggx.MODEL,
         ward.MODEL,
         ward_1992.MODEL,
+        *toon.MODELS,
     )
 }
 
