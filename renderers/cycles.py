@@ -26,7 +26,7 @@ from ..nodes import primitive
 from ..nodes.bsdf import Ambient
 from . import cycles_settings
 from .cycles_settings import (
-    PROBE_SAMPLES,
+    PILOT_SAMPLES,
     WHITTED_CYCLES,
     adaptive,
     derived_settings,
@@ -100,7 +100,7 @@ def progress_samples():
 def until_noise(scene: bpy.types.Scene, objects, desc: Scene, depth: int, target: float, defines: dict):
     """Rounds of two independent halves a and b (seeds 2r and 2r + 1) until their mean reaches RMSE `target`
     as their difference estimates it: for independent renders of one expectation, the mean's RMSE is
-    rmse(a, b) / 2. Round 0 is a probe of PROBE_SAMPLES a half, where a matte scene stops (at PROBE_MARGIN of
+    rmse(a, b) / 2. Round 0, the pilot, is PILOT_SAMPLES a half, where a matte scene stops (at PILOT_MARGIN of
     the target); then adaptive
     halves (cycles_settings.adaptive), each round's threshold aimed at the target. Rounds merge into each
     half weighted by the inverse of their own estimate squared (fixed weights keep both halves unbiased and
@@ -113,14 +113,14 @@ def until_noise(scene: bpy.types.Scene, objects, desc: Scene, depth: int, target
         start, halves = time.perf_counter(), []
         for h in (0, 1):
             seed = 2 * r + h
-            settings = fixed(base, PROBE_SAMPLES, seed) if r == 0 else adaptive(base, threshold, seed)
+            settings = fixed(base, PILOT_SAMPLES, seed) if r == 0 else adaptive(base, threshold, seed)
             configure(scene, settings)
             with progress_samples() as taken:
                 passes, render = render_passes(scene, objects, normalize=False)
             seconds += render
             first = first or passes  # depth and object index: the first render's
             if r == 0:
-                counted = np.full(passes["rgba"].shape[:2], float(PROBE_SAMPLES))
+                counted = np.full(passes["rgba"].shape[:2], float(PILOT_SAMPLES))
             else:
                 counted = samples_rendered(passes, taken[0])
             samples = None if counted is None or samples is None else samples + counted
@@ -133,7 +133,7 @@ def until_noise(scene: bpy.types.Scene, objects, desc: Scene, depth: int, target
         spp = None if samples is None or not covered.any() else float(samples[covered].mean())
         rounds.append(
             {
-                "threshold": threshold,  # None: the probe, PROBE_SAMPLES a half
+                "threshold": threshold,  # None: the pilot, PILOT_SAMPLES a half
                 "seeds": [2 * r, 2 * r + 1],
                 "rmse_estimate": alone,
                 "merged_rmse_estimate": merged,
@@ -141,13 +141,13 @@ def until_noise(scene: bpy.types.Scene, objects, desc: Scene, depth: int, target
                 "seconds": time.perf_counter() - start,
             }
         )
-        if merged <= target * (cycles_settings.PROBE_MARGIN if r == 0 else 1.0):
+        if merged <= target * (cycles_settings.PILOT_MARGIN if r == 0 else 1.0):
             break
         threshold = first_threshold(target, alone) if r == 0 else next_threshold(threshold, alone, merged, target)
     rgba = post_process((sums[0] + sums[1]) / (2.0 * weight), first["Depth"], desc)
     record = {
         **settings,
-        "adaptive_threshold": rounds[-1]["threshold"],  # the last round's (None: the probe); each round's below
+        "adaptive_threshold": rounds[-1]["threshold"],  # the last round's (None: the pilot); each round's below
         "seed": None,  # each round's below
         "sampling": {
             "stopped_by": "noise",

@@ -38,20 +38,20 @@ FIXED = {  # one seeded render of exactly `samples`, neither denoised nor guided
 
 # A cell stopped by noise (docs/cycles.md, "Stopped by noise"): halves of adaptive samples, in rounds.
 TARGET_RMSE = 0.02  # what a Cycles cell reaches by default: RMSE against its own converged image
-PROBE_SAMPLES = 4  # per half, fixed, in round 0: a matte scene reaches the target there, at a quarter the cost
-# The probe stops a cell only at this share of the target: 4-sample halves miss the rare paths that carry part
-# of the variance (the deck's probe-only cells measured 1.03x to 1.27x their estimate against converged images).
-PROBE_MARGIN = 0.8
+PILOT_SAMPLES = 4  # per half, fixed, in round 0: a matte scene reaches the target there, at a quarter the cost
+# The pilot stops a cell only at this share of the target: 4-sample halves miss the rare paths that carry part
+# of the variance (the deck's pilot-only cells measured 1.03x to 1.27x their estimate against converged images).
+PILOT_MARGIN = 0.8
 MIN_SAMPLES = 4  # Cycles checks convergence every 16 samples from this on: an adaptive half takes at least 16
 MAX_SAMPLES = 1024  # per pixel, half and round
-ROUNDS = 5  # the probe and 4 adaptive rounds: a cell that has not reached its target by then says so
+ROUNDS = 5  # the pilot and 4 adaptive rounds: a cell that has not reached its target by then says so
 RMSE_EXPONENT = 0.6  # a half's RMSE grows about as its adaptive threshold^0.6 (the deck's presets, 0.01 to 0.08)
 FIRST_THRESHOLD = 0.025  # for a target of 0.01: the deck's median noisy preset reaches about 0.9 of it in a round
-# A round at the threshold first_ceiling(0.02) = 0.079 reached 0.36 to 0.59 of the probe's RMSE on the deck's
+# A round at the threshold first_ceiling(0.02) = 0.079 reached 0.36 to 0.59 of the pilot's RMSE on the deck's
 # presets (512 x 256). Assuming 0.5, one round lands the deck's noisy rows at 0.7 to 1.0 of the target;
 # assuming the most (0.6) overshot them to 0.6 to 0.9 at up to 1.6x the samples.
-PROBE_RATIO = 0.5
-FIRST_GOAL = 0.85  # of the target: where the first round, merged with the probe, should land
+PILOT_RATIO = 0.5
+FIRST_GOAL = 0.85  # of the target: where the first round, merged with the pilot, should land
 
 
 def first_ceiling(target: float) -> float:
@@ -60,19 +60,19 @@ def first_ceiling(target: float) -> float:
     return FIRST_THRESHOLD * (target / 0.01) ** (1.0 / RMSE_EXPONENT)
 
 
-def first_threshold(target: float, probe_rmse: float) -> float:
-    """The first adaptive round's threshold, from the probe's RMSE: the round alone must reach e with
-    1/e^2 = 1/(FIRST_GOAL t)^2 - 1/probe^2, and a round at threshold x reaches about
-    PROBE_RATIO probe (x / first_ceiling(0.02))^RMSE_EXPONENT. One round at a lower threshold reaches the
+def first_threshold(target: float, pilot_rmse: float) -> float:
+    """The first adaptive round's threshold, from the pilot's RMSE: the round alone must reach e with
+    1/e^2 = 1/(FIRST_GOAL t)^2 - 1/pilot^2, and a round at threshold x reaches about
+    PILOT_RATIO pilot (x / first_ceiling(0.02))^RMSE_EXPONENT. One round at a lower threshold reaches the
     target sooner than rounds at the floor (measured: RMSE^2 x time 1.3 to 1.9x lower at 0.079 than at 16
     fixed samples, and lower again at 0.04), so the first round aims to be the last. It stays within half
     the ceiling: below, that model is unmeasured, and a scene whose noise adapts little (`whitted`'s glass,
     each path one of three closures) overshot to 0.027 for 0.04 at 146 samples a pixel."""
     ceiling = first_ceiling(target)
-    need = 1.0 / (FIRST_GOAL * target) ** 2 - 1.0 / probe_rmse**2
+    need = 1.0 / (FIRST_GOAL * target) ** 2 - 1.0 / pilot_rmse**2
     if need <= 0.0:
         return ceiling
-    aim = 1.0 / need**0.5 / (PROBE_RATIO * probe_rmse)
+    aim = 1.0 / need**0.5 / (PILOT_RATIO * pilot_rmse)
     return min(max(first_ceiling(0.02) * aim ** (1.0 / RMSE_EXPONENT), ceiling / 2.0), ceiling)
 
 

@@ -292,8 +292,8 @@ def stopped_by_noise(name: str):
     cell = RENDERERS["cycles"].run(desc, rmse=target)
     reached = cell.settings["sampling"]
     assert reached["reached"] and reached["rmse_estimate"] <= target
-    probe_only = [r["threshold"] for r in reached["rounds"]] == [None]
-    assert not probe_only or reached["samples_mean"] == 2 * cycles_settings.PROBE_SAMPLES
+    pilot_only = [r["threshold"] for r in reached["rounds"]] == [None]
+    assert not pilot_only or reached["samples_mean"] == 2 * cycles_settings.PILOT_SAMPLES
     ref, noise = converged(desc, 1024)
     assert noise < 0.6 * target  # a reference sharp enough to judge the target by
     true = math.sqrt(max(metrics.errors(cell.rgba, ref)["rmse"] ** 2 - noise**2, 0.0))
@@ -304,20 +304,20 @@ def stopped_by_noise(name: str):
 
 def test_the_first_round_aims_to_land_at_its_goal_within_its_bounds():
     """first_threshold inverts its model: a round at the threshold it returns is predicted to reach the e
-    that, merged with the probe, lands at FIRST_GOAL of the target; it never leaves [ceiling / 2, ceiling],
-    and a probe already at the goal gets the ceiling. Later rounds never raise the threshold."""
+    that, merged with the pilot, lands at FIRST_GOAL of the target; it never leaves [ceiling / 2, ceiling],
+    and a pilot already at the goal gets the ceiling. Later rounds never raise the threshold."""
     s = cycles_settings
     ceiling = s.first_ceiling(0.02)
     assert ceiling == pytest.approx(0.0794, abs=1e-4)
-    for probe in (0.041, 0.0423, 0.0475):  # the deck's noisiest probes (antialias, blinn-vs-phong, saturation)
-        x = s.first_threshold(0.02, probe)
-        e = s.PROBE_RATIO * probe * (x / ceiling) ** s.RMSE_EXPONENT
+    for pilot in (0.041, 0.0423, 0.0475):  # the deck's noisiest pilots (antialias, blinn-vs-phong, saturation)
+        x = s.first_threshold(0.02, pilot)
+        e = s.PILOT_RATIO * pilot * (x / ceiling) ** s.RMSE_EXPONENT
         assert ceiling / 2 < x < ceiling
-        assert 1 / (1 / e**2 + 1 / probe**2) ** 0.5 == pytest.approx(s.FIRST_GOAL * 0.02, rel=1e-9)
-    assert s.first_threshold(0.02, 0.0165) == ceiling  # above the probe's margin, below the goal
+        assert 1 / (1 / e**2 + 1 / pilot**2) ** 0.5 == pytest.approx(s.FIRST_GOAL * 0.02, rel=1e-9)
+    assert s.first_threshold(0.02, 0.0165) == ceiling  # above the pilot's margin, below the goal
     assert s.first_threshold(0.02, 0.0345) == ceiling  # rgb's: its model threshold lies above the ceiling
     assert s.first_threshold(0.02, 0.5) == ceiling / 2  # far off: no lower than half the ceiling
-    assert s.first_threshold(0.04, 0.0868) == s.first_ceiling(0.04) / 2  # whitted's probe
+    assert s.first_threshold(0.04, 0.0868) == s.first_ceiling(0.04) / 2  # whitted's pilot
     assert s.next_threshold(0.05, 0.0231, 0.0241, 0.02) == 0.05  # a near miss keeps the last threshold
 
 
@@ -326,10 +326,10 @@ TESTED_CELLS = ("phong-n", "shadows", "fog", "attenuation")  # caustics, a groun
 
 @pytest.mark.parametrize("name", TESTED_CELLS)
 def test_a_cell_stopped_by_noise_reaches_its_target_against_a_converged_image(bpy, name):
-    """The checks of stopped_by_noise; the matte row stops at the probe, the sphere rows go adaptive."""
-    probe_only = [r["threshold"] for r in stopped_by_noise(name)["rounds"]] == [None]
+    """The checks of stopped_by_noise; the matte row stops at the pilot, the sphere rows go adaptive."""
+    pilot_only = [r["threshold"] for r in stopped_by_noise(name)["rounds"]] == [None]
     if name != "fog":
-        assert probe_only == (name == "attenuation")
+        assert pilot_only == (name == "attenuation")
 
 
 @pytest.mark.skipif(not STRESS, reason="make stress: the deck's other presets")
