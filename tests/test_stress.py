@@ -833,6 +833,12 @@ def render_shot(out: Path, size: tuple[int, int]) -> None:
     assert done.returncode == 0, done.stderr
 
 
+def sigint_default() -> None:
+    """In a child, before it runs: SIGINT at its default, whatever the launch (a background job of a
+    non-interactive shell starts with SIGINT ignored, and a child inherits that)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def stopped_in_write(out: Path, step: str, marker: Path) -> subprocess.Popen:
     """A render.py child of the shot at 32 x 16, stopped at `step` of its commit (tests/blocking_write.py)."""
     args = ["--preset", "shadows", "--renderer", "reference", "--size", "32", "16", "--out", str(out)]
@@ -840,6 +846,7 @@ def stopped_in_write(out: Path, step: str, marker: Path) -> subprocess.Popen:
         [sys.executable, str(BLOCKING), str(marker), step, str(RENDER), *args],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
+        preexec_fn=sigint_default,
     )
     deadline = time.monotonic() + 60
     while not marker.exists():
