@@ -7,7 +7,7 @@ and a JSON record beside it (`write_render`), whichever entry point made it, com
 
 A temporary is named `.STEM.partial-PID.EXT`: SIGINT and SIGTERM during a write remove it; a process
 killed outright (SIGKILL) leaves it, and the next write into that folder removes it once its process is
-gone.
+gone. `cannot_write` says, before any work, why a write would fail where that can be known beforehand.
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ import json
 import os
 import re
 import signal
+import tempfile
 import threading
 from collections.abc import Callable
 from pathlib import Path
@@ -51,6 +52,38 @@ def remove_stale_temporaries(folder: Path) -> None:
         match = TEMPORARY.match(name)
         if match and not _alive(int(match.group(1))):
             (Path(folder) / name).unlink(missing_ok=True)
+
+
+def cannot_write_in(folder: Path) -> str | None:
+    """Why no file can be made in `folder`, or None. A folder not there yet is fine where the nearest existing
+    one above it can take it (the caller makes it); that one must be a folder in which a file can be created
+    (tried: a file with no name, O_TMPFILE, or one removed at once), whatever permissions or mount say."""
+    existing = Path(folder)
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        return f"{existing} is not a folder"
+    try:
+        with tempfile.TemporaryFile(dir=existing):
+            pass
+    except OSError as err:
+        return f"cannot write in {existing}: {err.strerror or err}"
+    return None
+
+
+def cannot_write(paths) -> str | None:
+    """Why one of `paths` cannot be written (atomically, by this module), or None: none may be a folder, and
+    each one's folder must take a new file (cannot_write_in)."""
+    tried = {}
+    for path in map(Path, paths):
+        if path.is_dir():
+            return f"{path} is a folder"
+        folder = path.parent
+        if folder not in tried:
+            tried[folder] = cannot_write_in(folder)
+        if tried[folder]:
+            return tried[folder]
+    return None
 
 
 def _raise_exit(signum, frame):
@@ -126,9 +159,10 @@ def write_exr(
     if out is None or not out.open(str(path), spec):
         raise OSError(f"cannot write {path}: {oiio.geterror()}")
     ok = out.write_image(pixels)
+    error = out.geterror()  # the file's own (a full disk, a file-size limit): close() clears it
     out.close()
     if not ok:
-        raise OSError(f"cannot write {path}: {oiio.geterror()}")
+        raise OSError(f"cannot write {path}: {' '.join(error.split()) or oiio.geterror()}")
 
 
 def write(

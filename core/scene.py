@@ -8,6 +8,8 @@ input raises `SceneError` naming the parameter, the value and what is allowed.
 from __future__ import annotations
 
 import math
+import os
+import stat
 from dataclasses import asdict, dataclass, field
 
 from . import parameters, reflection
@@ -24,6 +26,9 @@ MIN_LENGTH = 1.0e-4  # the smallest radius, plane side or checker square
 
 # What a render adds beside the scene in its JSON record; accepted (and ignored) when read back.
 RECORD_KEYS = {"preset", "renderer", "render_seconds", "render", "blender", "image"}
+# The most a scene file may hold: 4000 times the largest record a preset writes (model-ladder, 3.9 kB), so a
+# file of any scene the gate can build fits, and reading and parsing it takes well under a second.
+MAX_FILE_BYTES = 16 * 2**20
 LEGACY_SHADING = {"phong": "per-pixel"}  # files written before S15's shading was named apart from Phong's S5
 
 
@@ -449,3 +454,16 @@ def _options(v: object, where: str) -> Options:
     return Options(
         saturation=_choice(d.get("saturation", "clamp"), f"{where}.saturation", parameters.SATURATION), **terms
     )
+
+
+def read_file(path) -> bytes:
+    """A scene file's bytes, read within bounds: a regular file (not a device such as /dev/zero, a FIFO, which
+    would wait for a writer, or a folder) of at most MAX_FILE_BYTES, reading no more than one byte past that;
+    OSError if it cannot be read, SceneError otherwise."""
+    if not stat.S_ISREG(os.stat(path).st_mode):
+        raise SceneError("not a regular file")
+    with open(path, "rb") as f:
+        data = f.read(MAX_FILE_BYTES + 1)
+    if len(data) > MAX_FILE_BYTES:
+        raise SceneError(f"larger than {MAX_FILE_BYTES} bytes, the most a scene file may hold")
+    return data

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..addon.describe import described_objects
 from ..addon.properties import tag_model
-from ..core import exr, illumination
+from ..core import exr, illumination, interrupt
 from ..nodes import sphere
 
 PASSES = ("Combined", "Depth", "Position", "Normal", "IndexOB", "Debug Sample Count")  # the last: adaptive Cycles
@@ -90,7 +90,9 @@ def render_passes(scene: bpy.types.Scene, objects=None, normalize: bool = True) 
         path = Path(tmp) / "passes.exr"
         scene.render.filepath = str(path)
         start = time.perf_counter()
+        interrupt.check()  # a signal during the build, or the render (Blender keeps what it had): raised here
         bpy.ops.render.render(write_still=True, scene=scene.name)
+        interrupt.check()
         seconds = time.perf_counter() - start
         layers = exr.read_passes(path)
     passes = {name: layers[name] for name in PASSES if name in layers}

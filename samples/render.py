@@ -10,7 +10,10 @@ to recompute the image, plus the renderer's settings and times. --probe X Y (fro
 the pixel inspector's numbers at that pixel (core/probe.py: N, L, V, R, H and each term from each light,
 on the render's own passes where it has them, else on the reference's geometry) beside the rendered value,
 and writes the lobe plot of that pixel's geometry as FILE-probe-X-Y.png. Bad arguments: one line on
-stderr, exit code 2, nothing written.
+stderr, exit code 2, nothing written; so is an output that cannot be written (checked before any work
+where it can be: a folder in the way, a folder that takes no file, a size the address-space limit leaves no
+room for; a full disk when it happens, the previous files kept). SIGINT, SIGTERM or SIGHUP: one line, exit
+128 + the signal's number, the previous files kept and no temporary left (core/interrupt.py).
 """
 
 from __future__ import annotations
@@ -18,7 +21,6 @@ from __future__ import annotations
 import argparse
 import atexit
 import json
-import os
 import sys
 from pathlib import Path
 
@@ -26,6 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import lab
 
 PACKAGE = lab.load()
+from illumination_lab.core import exr, interrupt  # noqa: E402
 from illumination_lab.renderers.registry import OPTIONS, RENDERERS, conflict, stated_options  # noqa: E402  (importing it needs no bpy)
 
 
@@ -79,9 +82,18 @@ def arguments(argv: list[str]) -> argparse.Namespace:
     if clash:
         parser.error(clash)
     folder = args.out.resolve().parent
-    if not folder.is_dir() or not os.access(folder, os.W_OK):
-        parser.error(f"--out {args.out}: folder {folder} does not exist or is not writable")
+    if not folder.is_dir():
+        parser.error(f"--out {args.out}: folder {folder} does not exist")
+    targets = [args.out, args.out.with_suffix(".json")] + ([probe_plot(args.out, *args.probe)] if args.probe else [])
+    reason = exr.cannot_write(targets)
+    if reason:
+        parser.error(f"--out {args.out}: {reason}")
     return args
+
+
+def probe_plot(out: Path, x: int, y: int) -> Path:
+    """Where --probe X Y writes the lobe plot of the pixel's geometry."""
+    return out.with_name(f"{out.stem}-probe-{x}-{y}.png")
 
 
 def integer(text: str) -> int:
@@ -94,7 +106,7 @@ def integer(text: str) -> int:
 def scene_from_args(args):
     """The scene description to render, or a one-line error (exit 2)."""
     from illumination_lab.core import presets
-    from illumination_lab.core.scene import Scene
+    from illumination_lab.core.scene import Scene, read_file
 
     if args.preset is not None:
         try:
@@ -103,7 +115,7 @@ def scene_from_args(args):
             Parser().error(err.args[0])
         return preset.scene(tuple(args.size) if args.size else presets.DEFAULT_RESOLUTION)
     try:
-        desc = Scene.from_dict(json.loads(args.scene.read_bytes().decode("utf-8"), parse_int=integer))
+        desc = Scene.from_dict(json.loads(read_file(args.scene).decode("utf-8"), parse_int=integer))
     except (OSError, RecursionError, ValueError) as err:  # ValueError: not UTF-8, not JSON, or the gate's SceneError
         Parser().error(f"--scene {args.scene}: {' '.join(str(err).split())}")
     if args.size:
@@ -132,6 +144,15 @@ def overridden(desc, settings: list[str]):
 
 
 def main(argv: list[str]) -> int:
+    interrupt.catch()
+    try:
+        return render(argv)
+    except interrupt.Interrupted as err:
+        print(f"render.py: interrupted by {err}: nothing published, the previous output kept", file=sys.stderr)
+        return err.exit_code
+
+
+def render(argv: list[str]) -> int:
     args = arguments(argv)
     if args.list:
         from illumination_lab.core.presets import PRESETS
@@ -155,13 +176,23 @@ def main(argv: list[str]) -> int:
         bpy.ops.wm.read_factory_settings(use_empty=True)
         PACKAGE.register()
         atexit.register(PACKAGE.unregister)  # bpy 4.2 crashes at exit while an add-on's classes are registered
-    from illumination_lab.core import exr
-
+    too_big = lab.too_big(*desc.camera.resolution)  # with bpy mapped, where it renders in Blender
+    if too_big:
+        Parser().error(f"--size: {too_big}")
     options = {k: getattr(args, k) for k in OPTIONS if getattr(args, k) is not None}
     options = stated_options(args.renderer, options, args.preset)  # a preset's Cycles target, unless told
-    result = renderer.run(desc, **options)
+    try:
+        result = renderer.run(desc, **options)
+    except MemoryError:  # beyond the estimate of lab.too_big: still one line
+        Parser().error(f"--size: out of memory rendering {' x '.join(map(str, desc.camera.resolution))}")
     scene = result.scene.to_dict()
-    exr.write_render(args.out, result.rgba, scene, args.renderer, result.seconds, result.settings, preset=args.preset)
+    interrupt.check()  # a signal while Blender was the caller: recorded only
+    try:
+        exr.write_render(
+            args.out, result.rgba, scene, args.renderer, result.seconds, result.settings, preset=args.preset
+        )
+    except OSError as err:  # a full disk, a file-size limit: the previous files are kept
+        Parser().error(f"--out {args.out}: not written ({' '.join(str(err).split())}); the previous files kept")
     print(f"{args.renderer} {args.preset or args.scene}: {result.seconds['render']:.3f} s -> {args.out} (+ .json)")
     if args.probe:
         inspect(result, args.renderer, *args.probe, args.out)
@@ -177,7 +208,7 @@ def inspect(result, name: str, x: int, y: int, out: Path) -> None:
     print("\n".join(probe.lines(found, {name: result.rgba})))
     fig = probe.figure(result.scene, found)
     if fig is not None:
-        path = out.with_name(f"{out.stem}-probe-{x}-{y}.png")
+        path = probe_plot(out, x, y)
         lobes.save(fig, path)
         print(f"lobe plot of the pixel: {path}")
 

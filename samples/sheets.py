@@ -14,9 +14,12 @@ its options (spp, depth) after colons: cycles:spp=16:depth=2; on the models shee
 cell's value there, and writes the lobe plot of that pixel as OUT/NAME-probe-X-Y-<row>.png (on the models
 sheet, one per model). Writes OUT/NAME.png, .exr, .json and .csv, and every render as
 OUT/renders/<row>-<renderer>.exr with its JSON scene record. Bad arguments: one line on stderr, exit code
-2, nothing written; so is a renderer that cannot render a row (say, EEVEE and a scene of two lights), and
-a Dask scheduler that cannot be reached. A cell that fails is marked on the sheet,
-which is still written, and the exit code is 1.
+2, nothing written; so is a renderer that cannot render a row (say, EEVEE and a scene of two lights), a
+Dask scheduler that cannot be reached, and an output that cannot be written, checked before any work
+where it can be (--name is a file name in --out, no folder; a folder in the way; a folder that takes no
+file; a size the address-space limit leaves no room for), or else when it fails (a full disk). A cell that
+fails is marked on the sheet, which is still written, and the exit code is 1. SIGINT, SIGTERM or SIGHUP:
+one line, exit 128 + the signal's number (core/interrupt.py).
 """
 
 from __future__ import annotations
@@ -35,7 +38,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import lab
 
 lab.load()  # at import: spawned workers unpickle illumination_lab.* after importing this script
-from illumination_lab.core import exr, lobes, metrics, presets, probe  # noqa: E402
+from illumination_lab.core import exr, interrupt, lobes, metrics, presets, probe  # noqa: E402
 from illumination_lab.core.scene import SceneError  # noqa: E402
 from illumination_lab.renderers.registry import OPTIONS, RENDERERS, conflict  # noqa: E402
 from illumination_lab.sheets import cells, executors, layout, plans  # noqa: E402
@@ -86,6 +89,8 @@ def arguments(argv: list[str]) -> argparse.Namespace:
             parser.error(f"unknown preset {name!r}; known: {', '.join(presets.PRESETS)}")
     if args.out.exists() and not args.out.is_dir():
         parser.error(f"--out {args.out}: exists and is not a folder")
+    if args.name is not None and (Path(args.name).name != args.name or args.name in ("", ".", "..")):
+        parser.error(f"--name {args.name}: give a file name, with no folder: the sheet goes in --out")
     if (args.executor == "dask") != (args.scheduler is not None):
         parser.error("--scheduler ADDRESS goes with --executor dask, and only with it")
     return args
@@ -141,6 +146,23 @@ def refuse_what_cannot_render(p: plans.Plan) -> None:
             reason = RENDERERS[col.renderer].cannot_render(scene)
             if reason:
                 Parser().error(f"--renderers {col.label} cannot render row {row.id}: {reason}")
+
+
+def refuse_what_cannot_be_written(args, p: plans.Plan) -> None:
+    """A one-line error (exit 2), before any work, where the sheet's files, its renders' or the cache's cannot
+    be written (a folder in the way, a folder that takes no file), or do not fit in the address space."""
+    stem = args.out / (args.name or p.name)
+    paths = [stem.with_name(f"{stem.name}.{ext}") for ext in ("png", "exr", "json", "csv")]  # and the probe plots
+    where = [(r, c) for r in range(len(p.rows)) for c in range(p.width)]
+    paths += [args.out / "renders" / f"{p.stem(r, c)}.{ext}" for r, c in where for ext in ("exr", "json")]
+    reason = exr.cannot_write(paths)
+    if not reason and not args.no_cache:
+        reason = exr.cannot_write_in(args.cache or args.out / "cache")
+    if reason:
+        Parser().error(f"--out {args.out}: {reason}")
+    too_big = lab.too_big(*args.size, kept=2 * len(where))  # each cell's image, and its copy on the sheet
+    if too_big:
+        Parser().error(f"--size: {too_big}")
 
 
 def progress_printer(p: plans.Plan):
@@ -434,15 +456,27 @@ def rebuild_command(argv: list[str]) -> str:
 
 
 def main(argv: list[str]) -> int:
+    interrupt.catch()
+    try:
+        return sheet(argv)
+    except interrupt.Interrupted as err:
+        print(f"sheets.py: interrupted by {err}: the sheet is not written", file=sys.stderr)
+        return err.exit_code
+
+
+def sheet(argv: list[str]) -> int:
     args = arguments(argv)
     p = plan(args)
     refuse_what_cannot_render(p)
+    refuse_what_cannot_be_written(args, p)
     executor = connect(args)
     try:
         return build(args, argv, p, executor)
     except executors.ExecutorError as err:  # the cluster lost mid-sheet: what came back is in the cache
         print(f"sheets.py: error: {err}", file=sys.stderr)
         return 1
+    except OSError as err:  # a full disk, a file-size limit: each file written atomically, new or as it was
+        Parser().error(f"--out {args.out}: the sheet is not written ({' '.join(str(err).split())})")
     finally:
         if executor.name == "dask":
             executor.close()

@@ -66,7 +66,7 @@ def test_nodes_render_writes_exr_and_complete_json(tmp_path):
         (("--preset", "rgb", "--size", 10, 99999), "width and height must be in [1, 8192]"),
         (("--preset", "rgb", "--renderer", "povray"), "invalid choice: 'povray'"),
         (("--preset", "rgb", "--out", "x.png"), "ending in .exr"),
-        (("--preset", "rgb", "--out", "missing/x.exr"), "does not exist or is not writable"),
+        (("--preset", "rgb", "--out", "missing/x.exr"), "does not exist"),
         (("--scene", "bad.json"), "bad.json"),
         ((), "give exactly one of --preset NAME or --scene FILE.json"),
         (("--preset", "rgb", "--renderer", "cycles", "--spp", 4, "--rmse", 0.01), "exclude each other: give one"),

@@ -1,0 +1,47 @@
+"""Interruptions of a command-line run (SIGINT, SIGTERM, SIGHUP): recorded, so that nothing is published.
+
+Blender calls Python from C (a render engine, an add-on's registration, a handler) and prints, then
+swallows, any exception raised there: a Ctrl-C inside a Cycles render raised KeyboardInterrupt into Cycles'
+own callback, the render returned what it had and the caller wrote it over the previous output, exit 0.
+So an entry point calls `catch()`: each signal is recorded here, and raised as `Interrupted` at once only
+while bpy is not loaded (the numpy paths); once it is, any frame may have Blender for its caller, so the
+render path calls `check()` before and after each Blender render and the writer before publishing.
+A signal that was ignored when the process started (a background job of a non-interactive shell starts
+with SIGINT ignored) stays ignored: whoever started the process chose that.
+"""
+
+from __future__ import annotations
+
+import signal
+import sys
+
+SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+_received: list[int] = []
+
+
+class Interrupted(BaseException):
+    """A signal asked the run to stop; a BaseException, as KeyboardInterrupt, so no `except Exception` keeps it."""
+
+    def __init__(self, signum: int):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+        self.exit_code = 128 + signum  # what a shell reports for a process the signal ended
+
+
+def _record(signum, frame):
+    _received.append(signum)
+    if len(_received) == 1 and "bpy" not in sys.modules:  # a second one would cut the first one's cleanup short
+        raise Interrupted(signum)
+
+
+def catch() -> None:
+    """Record SIGINT, SIGTERM and SIGHUP (those not ignored at start) from now on, in this process."""
+    for sig in SIGNALS:
+        if signal.getsignal(sig) is not signal.SIG_IGN:
+            signal.signal(sig, _record)
+
+
+def check() -> None:
+    """Raise Interrupted if a signal was recorded."""
+    if _received:
+        raise Interrupted(_received[0])
