@@ -171,6 +171,7 @@ def render(argv: list[str]) -> int:
     if reason:
         Parser().error(f"--renderer {args.renderer} cannot render {args.preset or args.scene}: {reason}")
     if renderer.needs_blender:
+        interrupt.blender_calls()
         import bpy
 
         bpy.ops.wm.read_factory_settings(use_empty=True)
@@ -186,7 +187,7 @@ def render(argv: list[str]) -> int:
     except MemoryError:  # beyond the estimate of lab.too_big: still one line
         Parser().error(f"--size: out of memory rendering {' x '.join(map(str, desc.camera.resolution))}")
     scene = result.scene.to_dict()
-    interrupt.check()  # a signal while Blender was the caller: recorded only
+    interrupt.check()  # a signal while Blender may have been the caller: recorded only
     try:
         exr.write_render(
             args.out, result.rgba, scene, args.renderer, result.seconds, result.settings, preset=args.preset

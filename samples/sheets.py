@@ -344,7 +344,10 @@ def build(args, argv: list[str], p: plans.Plan, executor) -> int:
             tasks.append(cells.make_task(scene, column.renderer, column.options, cell_label(p, r, c)))
     store = cells.Cache(None if args.no_cache else (args.cache or args.out / "cache"))
     args.out.mkdir(parents=True, exist_ok=True)
+    if any(RENDERERS[c.renderer].needs_blender for c in p.columns):
+        interrupt.blender_calls()  # the cells may render in this process
     outcomes = cells.run(tasks, executor, store, progress_printer(p))
+    interrupt.check()  # nothing published after a signal recorded during the cells
     rendered = time.perf_counter()
     grid, records, comparisons, table = assemble(p, tasks, outcomes, args.out / "renders", store, executor.name)
     needs_blender = any(RENDERERS[c.renderer].needs_blender for c in p.columns)

@@ -231,3 +231,21 @@ NODES = ("--preset", "shadows", "--renderer", "nodes", "--size", 1024, 512)
 )
 def test_an_interrupted_render_never_replaces_the_previous_output(tmp_path, args, sig, wait):
     rendered_then_interrupted(tmp_path, args, sig, wait)
+
+
+def test_an_interrupted_sheet_is_not_written(tmp_path):
+    """SIGINT once the first cell is done, while the second (the node path) builds or renders."""
+    args = ("slides", "--preset", "shadows", "--renderers", "reference,nodes", "--size", 256, 128, "--jobs", 1)
+    child = subprocess.Popen(
+        [sys.executable, str(SAMPLES / "sheets.py"), *map(str, args), "--no-cache", "--out", str(tmp_path / "s")],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=sigint_default,
+    )
+    assert child.stdout.readline().startswith("[1/2] shadows / reference")
+    child.send_signal(signal.SIGINT)
+    _, stderr = child.communicate(timeout=300)
+    assert child.returncode == 130, stderr
+    assert stderr.strip().splitlines() == ["sheets.py: interrupted by SIGINT: the sheet is not written"]
+    assert [p.name for p in (tmp_path / "s").rglob("*") if p.is_file()] == []
