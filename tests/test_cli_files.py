@@ -249,3 +249,28 @@ def test_an_interrupted_sheet_is_not_written(tmp_path):
     assert child.returncode == 130, stderr
     assert stderr.strip().splitlines() == ["sheets.py: interrupted by SIGINT: the sheet is not written"]
     assert [p.name for p in (tmp_path / "s").rglob("*") if p.is_file()] == []
+
+
+def test_a_sigint_ignored_at_start_stays_ignored(tmp_path):
+    """The convention (core/interrupt.py): whoever started the process with SIGINT ignored chose that. A child
+    stopped inside its write (tests/blocking_write.py) lives on through SIGINT; SIGTERM still ends it."""
+    marker, out = tmp_path / "marker", tmp_path / "x.exr"
+    blocking = [sys.executable, str(Path(__file__).parent / "blocking_write.py"), str(marker), "exr-written"]
+    child = subprocess.Popen(
+        [*blocking, str(SAMPLES / "render.py"), *REFERENCE, "--out", str(out)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN),
+    )
+    deadline = time.monotonic() + 60
+    while not marker.exists():
+        assert child.poll() is None and time.monotonic() < deadline, child.communicate()
+        time.sleep(0.02)
+    child.send_signal(signal.SIGINT)
+    with pytest.raises(subprocess.TimeoutExpired):
+        child.wait(timeout=1.0)
+    child.send_signal(signal.SIGTERM)
+    _, stderr = child.communicate(timeout=30)
+    assert child.returncode == 143 and "interrupted by SIGTERM" in stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["marker"]
