@@ -178,6 +178,32 @@ def test_a_write_past_the_file_size_limit_keeps_the_previous_files(tmp_path):
     assert not [p for p in (tmp_path / "s").rglob("*") if ".partial-" in p.name]
 
 
+@pytest.fixture
+def small_disk(tmp_path):
+    """A tmpfs of 256 KiB, to fill: a real full disk, where this runs as root and mount works."""
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    command = ["mount", "-t", "tmpfs", "-o", "size=256k", "tmpfs", str(disk)]
+    if os.geteuid() != 0 or subprocess.run(command, capture_output=True).returncode != 0:
+        pytest.skip("no disk to fill without root and mount (the file-size limit's test takes the same path)")
+    try:
+        yield disk
+    finally:
+        subprocess.run(["umount", str(disk)], check=True)
+
+
+def test_a_full_disk_keeps_the_previous_files(small_disk):
+    """ENOSPC itself: the disk filled to 8 kB short of full, a render that needs more fails in one line."""
+    out = small_disk / "x.exr"
+    assert run("render.py", *REFERENCE, "--out", out).returncode == 0
+    free = os.statvfs(small_disk)
+    (small_disk / "filler").write_bytes(b"0" * (free.f_bavail * free.f_frsize - 8000))
+    before = snapshot(small_disk)
+    args = ("--preset", "shadows", "--renderer", "reference", "--size", 256, 128, "--out", out)
+    refused(run("render.py", *args), "--out", "not written", "kept")
+    assert snapshot(small_disk) == before
+
+
 # -- interrupted -----------------------------------------------------------------------------------------------
 
 
