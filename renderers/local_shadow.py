@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import atexit
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -47,7 +48,10 @@ def render(desc):
         scene_json, out = Path(tmp) / "scene.json", Path(tmp) / "passes.exr"
         scene_json.write_text(json.dumps(desc.to_dict()))
         start = time.perf_counter()
-        done = subprocess.run(command(scene_json, out), capture_output=True, text=True, timeout=TIMEOUT)
+        # The child's own temporaries (Blender's folder, compiled OSL) in this folder: a child that a terminal's
+        # Ctrl-C ends leaves them, and they go with it.
+        env = {**os.environ, "TMPDIR": tmp}
+        done = subprocess.run(command(scene_json, out), capture_output=True, text=True, timeout=TIMEOUT, env=env)
         if done.returncode != 0 or not out.exists():
             tail = (done.stderr or done.stdout).strip().splitlines()[-3:]
             raise RuntimeError(f"the OSL shadow render failed (exit {done.returncode}): {' | '.join(tail)}")

@@ -146,7 +146,11 @@ def overridden(desc, settings: list[str]):
 def main(argv: list[str]) -> int:
     interrupt.catch()
     try:
-        return render(argv)
+        try:
+            return render(argv)
+        except Exception:  # after a signal, a failure is its doing (a child process the same Ctrl-C ended)
+            interrupt.check()
+            raise
     except interrupt.Interrupted as err:
         print(f"render.py: interrupted by {err}: nothing published, the previous output kept", file=sys.stderr)
         return err.exit_code

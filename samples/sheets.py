@@ -461,7 +461,11 @@ def rebuild_command(argv: list[str]) -> str:
 def main(argv: list[str]) -> int:
     interrupt.catch()
     try:
-        return sheet(argv)
+        try:
+            return sheet(argv)
+        except Exception:  # after a signal, a failure is its doing (a worker the same Ctrl-C ended)
+            interrupt.check()
+            raise
     except interrupt.Interrupted as err:
         print(f"sheets.py: interrupted by {err}: the sheet is not written", file=sys.stderr)
         return err.exit_code

@@ -300,3 +300,31 @@ def test_a_sigint_ignored_at_start_stays_ignored(tmp_path):
     _, stderr = child.communicate(timeout=30)
     assert child.returncode == 143 and "interrupted by SIGTERM" in stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["marker"]
+
+
+def test_ctrl_c_in_a_terminal_ends_the_osl_child_and_the_render_alike(tmp_path):
+    """A terminal's Ctrl-C goes to the whole process group: the OSL path's child render dies of it too, and
+    its failure is the interruption's doing, not an error of its own: one line, exit 130, nothing left."""
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    args = ("--preset", "shadows", "--renderer", "cycles-local-shadow", "--size", 1024, 512)
+    child = subprocess.Popen(
+        [sys.executable, str(SAMPLES / "render.py"), *map(str, args), "--out", str(tmp_path / "x.exr")],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "TMPDIR": str(scratch)},
+        start_new_session=True,  # a process group of its own, as a terminal's foreground job
+        preexec_fn=sigint_default,
+    )
+    deadline = time.monotonic() + 120
+    while not list(scratch.glob("il-osl-*/scene.json")):
+        assert child.poll() is None and time.monotonic() < deadline, child.communicate()
+        time.sleep(0.02)
+    time.sleep(0.5)  # the child is starting Blender, or compiling its OSL
+    os.killpg(child.pid, signal.SIGINT)
+    _, stderr = child.communicate(timeout=300)
+    assert child.returncode == 130, stderr
+    (line,) = stderr.strip().splitlines()
+    assert line == "render.py: interrupted by SIGINT: nothing published, the previous output kept"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["tmp"] and list(scratch.iterdir()) == []
