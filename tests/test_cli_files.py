@@ -9,6 +9,7 @@ non-interactive shell starts with it ignored, and the child would inherit that (
 a signal ignored at start ignored).
 """
 
+import json
 import os
 import resource
 import shutil
@@ -21,7 +22,7 @@ from pathlib import Path
 
 import pytest
 
-from illumination_lab.core import scene
+from illumination_lab.core import presets, scene
 
 SAMPLES = Path(__file__).resolve().parents[1] / "samples"
 REFERENCE = ("--preset", "shadows", "--renderer", "reference", "--size", "32", "16")
@@ -157,7 +158,11 @@ def test_a_size_past_the_address_space_limit_is_refused_before_any_work(tmp_path
     refused(run("render.py", *args, limits=limits), "--size", "8192 x 8192", "address-space limit")
     args = ("slides", "--preset", "shadows", "--renderers", renderer, "--size", 8192, 8192, "--out", tmp_path / "s")
     refused(run("sheets.py", *args, "--jobs", 1, limits=limits), "--size", "8192 x 8192", "address-space limit")
-    assert list(tmp_path.iterdir()) == []
+    big = tmp_path / "big.json"  # the size a scene file states
+    big.write_text(json.dumps(presets.get("shadows").scene((8192, 8192)).to_dict()))
+    args = ("--scene", big, "--renderer", renderer, "--out", tmp_path / "x.exr")
+    refused(run("render.py", *args, limits=limits), "8192 x 8192", "address-space limit")
+    assert [p.name for p in tmp_path.iterdir()] == ["big.json"]
 
 
 # -- when the write fails ------------------------------------------------------------------------------------
