@@ -245,6 +245,8 @@ def rendered_then_interrupted(tmp_path, args, sig, wait):
     assert list(scratch.iterdir()) == []  # nor Blender's own
 
 
+# The Cycles render; signalled 0.1 s after its temporary folder appears (just before Blender's
+# render begins), well inside the render on any machine (1024 samples of 8192 pixels, seconds here).
 CYCLES = ("--preset", "shadows", "--renderer", "cycles", "--spp", 1024, "--size", 128, 64)
 NODES = ("--preset", "shadows", "--renderer", "nodes", "--size", 1024, 512)
 
@@ -252,8 +254,8 @@ NODES = ("--preset", "shadows", "--renderer", "nodes", "--size", 1024, 512)
 @pytest.mark.parametrize(
     ("args", "sig", "wait"),
     [
-        (CYCLES, signal.SIGINT, 1.0),
-        (CYCLES, signal.SIGTERM, 1.0),
+        (CYCLES, signal.SIGINT, 0.1),
+        (CYCLES, signal.SIGTERM, 0.1),
         (NODES, signal.SIGINT, 0.0),
         (NODES, signal.SIGTERM, 0.0),
         (NODES, signal.SIGHUP, 0.0),
