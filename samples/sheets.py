@@ -152,7 +152,7 @@ def refuse_what_cannot_be_written(args, p: plans.Plan) -> None:
     """A one-line error (exit 2), before any work, where the sheet's files, its renders' or the cache's cannot
     be written (a folder in the way, a folder that takes no file), or do not fit in the address space."""
     stem = args.out / (args.name or p.name)
-    paths = [stem.with_name(f"{stem.name}.{ext}") for ext in ("png", "exr", "json", "csv")]  # and the probe plots
+    paths = [stem.with_name(f"{stem.name}.{ext}") for ext in ("png", "exr", "json", "csv")]  # probe plots beside
     where = [(r, c) for r in range(len(p.rows)) for c in range(p.width)]
     paths += [args.out / "renders" / f"{p.stem(r, c)}.{ext}" for r, c in where for ext in ("exr", "json")]
     reason = exr.cannot_write(paths)
@@ -344,13 +344,13 @@ def build(args, argv: list[str], p: plans.Plan, executor) -> int:
             tasks.append(cells.make_task(scene, column.renderer, column.options, cell_label(p, r, c)))
     store = cells.Cache(None if args.no_cache else (args.cache or args.out / "cache"))
     args.out.mkdir(parents=True, exist_ok=True)
-    if any(RENDERERS[c.renderer].needs_blender for c in p.columns):
+    needs_blender = any(RENDERERS[c.renderer].needs_blender for c in p.columns)
+    if needs_blender:
         interrupt.blender_calls()  # the cells may render in this process
     outcomes = cells.run(tasks, executor, store, progress_printer(p))
     interrupt.check()  # nothing published after a signal recorded during the cells
     rendered = time.perf_counter()
     grid, records, comparisons, table = assemble(p, tasks, outcomes, args.out / "renders", store, executor.name)
-    needs_blender = any(RENDERERS[c.renderer].needs_blender for c in p.columns)
     blender = (cells.blender_version() if needs_blender else None) or "not used"
     command = rebuild_command(argv)
     today = datetime.date.today().isoformat()
