@@ -20,7 +20,7 @@ import numpy as np
 
 from ..addon.describe import described_objects
 from ..addon.properties import tag_model
-from ..core import exr, illumination
+from ..core import exr, illumination, interrupt
 from ..nodes import sphere
 from .registry import CannotRender
 
@@ -97,7 +97,9 @@ def render_passes(scene: bpy.types.Scene, objects=None, normalize: bool = True) 
         path = Path(tmp) / "passes.exr"
         scene.render.filepath = str(path)
         start = time.perf_counter()
+        interrupt.check()  # a signal during the build, or the render (Blender keeps what it had): raised here
         log = render_logged(scene)
+        interrupt.check()
         seconds = time.perf_counter() - start
         if SVM_OVERFLOW in log:
             too_big = sorted({line.split('"')[1] for line in log.splitlines() if SVM_OVERFLOW in line and '"' in line})

@@ -21,6 +21,7 @@ import importlib
 import importlib.metadata
 import json
 import os
+import signal
 import sys
 import time
 from collections.abc import Callable, Iterator
@@ -31,7 +32,7 @@ from typing import Protocol
 
 import numpy as np
 
-from ..core import exr
+from ..core import exr, interrupt
 from ..core.scene import Scene
 from ..renderers import registry
 from ..renderers.registry import RENDERERS
@@ -324,13 +325,7 @@ def run(tasks: list[Task], executor: Executor, store: Cache, progress: Progress 
         with contextlib.closing(results):  # whatever stops the loop stops the executor's workers, at once
             for key, outcome in results:
                 settle(key, outcome)
-    except KeyboardInterrupt:
-        raise Interrupted(done, total) from None
+    except (KeyboardInterrupt, interrupt.Interrupted) as err:  # the executor has stopped its workers
+        signum = getattr(err, "signum", signal.SIGINT)
+        raise interrupt.Interrupted(signum, f"after {done} of {total} cells") from None
     return outcomes
-
-
-class Interrupted(KeyboardInterrupt):
-    """Ctrl-C while the cells render (the executor has stopped its workers): how far they got, in one line."""
-
-    def __init__(self, done: int, total: int):
-        super().__init__(f"interrupted after {done} of {total} cells, before the sheet was written")

@@ -101,7 +101,7 @@ def running(pid: int) -> bool:
 def test_a_sheet_killed_or_interrupted_mid_render_takes_its_workers_with_it(tmp_path, how):
     """--jobs 2, stopped after three cells: the worker processes are gone within 2 s (before, SIGKILL and
     SIGTERM left them running on, forever once idle). Ctrl-C, sent to the sheet's process group as a
-    terminal sends it, is one line and exit 130, and the sheet is not written."""
+    terminal sends it, and SIGTERM are one line and exit 128 + the signal, and the sheet is not written."""
     presets = [arg for name in ("whitted", "shadows", "rgb", "ambient", "phong-n") for arg in ("--preset", name)]
     argv = ["slides", *presets, "--renderers", "whitted,reference", "--size", "512", "256", "--jobs", "2"]
     argv += ["--no-cache", "--out", tmp_path / "out"]
@@ -137,9 +137,11 @@ def test_a_sheet_killed_or_interrupted_mid_render_takes_its_workers_with_it(tmp_
         sheet.stdout.close()
         for pid in filter(running, workers):  # the defect back: do not leave it running
             os.kill(pid, signal.SIGKILL)
-    if how == "Ctrl-C":
+    if how == "SIGKILL":
+        assert code == -signal.SIGKILL
+    else:  # SIGINT and SIGTERM are the sheet's to answer (core/interrupt.py): one line, 128 + the signal
+        sig = signal.SIGINT if how == "Ctrl-C" else signal.SIGTERM
         lines = (tmp_path / "stderr").read_text().splitlines()
-        assert code == 130 and lines == ["sheets.py: interrupted after 3 of 10 cells, before the sheet was written"]
+        assert code == 128 + sig
+        assert lines == [f"sheets.py: interrupted by {sig.name} after 3 of 10 cells: the sheet is not written"]
         assert not (tmp_path / "out" / "slides.json").exists()
-    else:
-        assert code == -getattr(signal, how)
