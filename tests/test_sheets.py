@@ -136,9 +136,9 @@ def test_a_sheet_says_what_each_cycles_cell_reached_and_where_its_time_went(tmp_
     sampling = record["cells"][2]["settings"]["sampling"]
     assert sampling["reached"] and sampling["target_rmse"] == 0.05 and sampling["rmse_estimate"] <= 0.05
     assert f"RMSE {sampling['rmse_estimate']:.2g} <= 0.05 at {sampling['samples_mean']:.0f} spp" in cycles_line
-    probe = 2 * cycles_settings.PROBE_SAMPLES  # round 0; an adaptive round adds two halves of 16 or more
-    only_probe = [r["threshold"] for r in sampling["rounds"]] == [None]
-    assert sampling["samples_mean"] == probe if only_probe else sampling["samples_mean"] >= probe + 32
+    pilot = 2 * cycles_settings.PILOT_SAMPLES  # round 0, the pilot; an adaptive round adds two halves of 16 or more
+    only_pilot = [r["threshold"] for r in sampling["rounds"]] == [None]
+    assert sampling["samples_mean"] == pilot if only_pilot else sampling["samples_mean"] >= pilot + 32
     render = json.loads((tmp_path / "renders" / "phong-n-cycles-rmse0.05.json").read_text())
     assert render["render"]["sampling"] == sampling  # the render's own record has it too
     t = record["seconds"]
