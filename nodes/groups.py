@@ -151,6 +151,24 @@ def current(name: str):
     return tree if tree is not None and tree.get("il_format") == FORMAT else None
 
 
+def use_group(node: bpy.types.Node, tree: bpy.types.NodeTree) -> None:
+    """Give a group node another group, its links kept by socket name. Blender keeps them by identifier,
+    and an interface numbers its sockets in the order they were made, the models' parameters before the
+    outputs: a pair with one parameter more would hand the sphere's Hit link to Color."""
+    links = node.id_data.links
+    outgoing = [(s.name, l.to_socket) for s in node.outputs for l in s.links]
+    incoming = [(l.from_socket, s.name) for s in node.inputs for l in s.links]
+    node.node_tree = tree
+    for s in (*node.outputs, *node.inputs):
+        for link in s.links:
+            links.remove(link)
+    for name, to in outgoing:
+        links.new(node.outputs[name], to)
+    for source, name in incoming:  # a parameter the new models lack goes with its link
+        if name in node.inputs:
+            links.new(source, node.inputs[name])
+
+
 def _io(tree) -> tuple[bpy.types.Node, bpy.types.Node]:
     g = Graph(tree)
     return g.node("NodeGroupInput"), g.node("NodeGroupOutput")

@@ -59,7 +59,7 @@ class ILLUMINATION_LAB_OT_set_reflection_model(NeedsSlideMaterial, bpy.types.Ope
         models = tuple(getattr(new, t) for t in TERMS)
         key = node.node_tree["il_shading"]
         name = groups.named(groups.SHADING_GROUPS[key], groups.SHADER, scene=context.scene, models=models)
-        node.node_tree = groups.current(name) or groups.shading_group(context.scene, key, models)
+        groups.use_group(node, groups.current(name) or groups.shading_group(context.scene, key, models))
         write_material(mat, new)
         meshes = [o for o in users(context.scene, mat) if getattr(o, ATTRIBUTE).shape == "MESH"]
         if meshes:

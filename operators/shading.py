@@ -71,7 +71,7 @@ class ILLUMINATION_LAB_OT_set_shading(NeedsSlideMaterial, bpy.types.Operator):
         node = illumination_node(mat)
         models = models_of(node)
         name = groups.named(groups.SHADING_GROUPS[key], groups.SHADER, scene=context.scene, models=models)
-        node.node_tree = groups.current(name) or groups.shading_group(context.scene, key, models)
+        groups.use_group(node, groups.current(name) or groups.shading_group(context.scene, key, models))
         groups.purge_unused()  # the shading group no material uses any more
         self.report({"INFO"}, f"{mat.name}: {parameters.SHADING_HELP[shading]}")
         return {"FINISHED"}

@@ -156,29 +156,35 @@ def test_a_sweep_over_the_specular_model(registered):
         plans.parse_sweep("specular=phong,nonsense")
 
 
+@pytest.mark.parametrize("model", ["test-lobe", "ggx"])
 @pytest.mark.parametrize("preset", ["phong-ks", "shading"])
-def test_the_panel_switches_a_materials_model_and_the_render_follows(bpy, registered, preset):
+def test_the_panel_switches_a_materials_model_and_the_render_follows(bpy, registered, preset, model):
     """The operator behind the panel's model menu: the new pair's group, the shared values kept, the new
-    parameter at its default; spheres and polygon meshes (their Mesh Shading rebound) render the new model."""
+    parameters at their defaults; spheres and polygon meshes (their Mesh Shading rebound) render the new
+    model, each object on as many pixels of the object-index pass as before (GGX has a parameter more than
+    Phong: the group's sockets are numbered apart from the old one's)."""
     from illumination_lab.addon import build
     from illumination_lab.nodes.material import illumination_node, read_material
     from support import render_nodes_in_place
 
-    render_live(presets.get(preset).scene((96, 48)))
+    first = render_live(presets.get(preset).scene((96, 48)))
     scene = build.lab_scene()
     obj = scene.objects["Centre"]
     scene.view_layers[0].objects.active = obj
     before = read_material(obj.active_material)
     with bpy.context.temp_override(scene=scene, object=obj, active_object=obj):
-        assert bpy.ops.illumination_lab.set_reflection_model(term="specular", model="test-lobe") == {"FINISHED"}
+        assert bpy.ops.illumination_lab.set_reflection_model(term="specular", model=model) == {"FINISHED"}
         with pytest.raises(RuntimeError, match=r"'nonsense' is not a specular model; known: phong, .*test-lobe"):
             bpy.ops.illumination_lab.set_reflection_model(term="specular", model="nonsense")
     after = read_material(obj.active_material)
-    assert after.specular == "test-lobe" and after.params == {"test_weight": 0.5}
+    defaults = {p.key: p.default for p in reflection.MODELS[model].params}
+    assert after.specular == model and after.params == pytest.approx(defaults, rel=1e-7)  # float32 sockets
     assert (after.ka, after.ks, after.shading) == (before.ka, before.ks, before.shading)
-    assert "[lambert + test-lobe]" in illumination_node(obj.active_material).node_tree.name
+    assert f"[lambert + {model}]" in illumination_node(obj.active_material).node_tree.name
     result = render_nodes_in_place(bpy)
-    assert {m.specular for m in result.scene.materials.values()} == {"phong", "test-lobe"}
+    assert {m.specular for m in result.scene.materials.values()} == {"phong", model}
+    covered = [{o.name: (r.passes["index"] == k).sum() for k, o in enumerate(r.scene.objects)} for r in (first, result)]
+    assert covered[1] == covered[0] and min(covered[0].values()) > 100
     assert_within_bound(result)
 
 
@@ -197,9 +203,7 @@ def test_a_counterpart_says_where_it_is_exact():
 # -- compared as the built-in models are: every feature reads the width the model declares ----------------
 
 # A second model of the test's own, with a width: w (R.V)^m, Phong's lobe scaled, declaring the width of
-# (R.V)^m as Phong's does (the closed-form maps' own functions), a header and the last rung. (One model for
-# both would do, but the panel's switch in place to a model of two parameters fails its bound check, a
-# defect of the switch outside the comparison: a model of one parameter each keeps them apart.)
+# (R.V)^m as Phong's does (the closed-form maps' own functions), a header and the last rung.
 SHARPNESS = parameters.Param("test_exponent", "Test Exponent m", 1.0, 0.0, 1.0e4, "Sharpness of the test lobe")
 
 
