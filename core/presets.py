@@ -287,14 +287,27 @@ def _antialias(res):
     )
 
 
-SLIDES: dict[str, Preset] = {  # the lecture's scenes, in its order: the slide deck (make demo)
-    p.name: p
-    for p in (
+def deck(scenes: tuple[Preset, ...]) -> dict[str, Preset]:
+    """The slide deck: `scenes` in order, each reflection model's rows that name a place in it
+    (SphereRow.deck_after) right after the scene they name, in registry order."""
+    rows = [spec for m in reflection.MODELS.values() for spec in m.presets if spec.deck_after is not None]
+
+    def following(name):
+        for spec in rows:
+            if spec.deck_after == name:
+                yield sphere_row(spec)
+                yield from following(spec.name)
+
+    slides = {p.name: p for scene in scenes for p in (scene, *following(scene.name))}
+    for spec in rows:
+        if spec.name not in slides:
+            raise ValueError(f"preset {spec.name!r}: its deck_after {spec.deck_after!r} is no scene of the deck")
+    return slides
+
+
+SLIDES = deck(  # the lecture's scenes, in its order: the slide deck (make demo); the models' rows join in
+    (
         Preset("ambient", "T1", "Ambient", "T1: I = I_a k_a with I_a = 1, k_a = 0.4 / 0.8 / 0.6", _ambient),
-        *model_presets("lambert"),  # T2, T3
-        *model_presets("phong"),  # T4, T5
-        *model_presets("blinn-phong"),  # Blinn 1977
-        *model_presets("oren-nayar"),  # Oren & Nayar 1994
         Preset(
             "rgb", "T6", "Colour", "T6: RGB, O_d green / red / blue, k_a 0.4, k_d 0.8, k_s 0.7, n = 20 / 5 / 40", _rgb
         ),
@@ -362,9 +375,8 @@ SLIDES: dict[str, Preset] = {  # the lecture's scenes, in its order: the slide d
             "F6: a black and white checker to the horizon and sphere outlines; light at the eye, no shadows (S20)",
             _antialias,
         ),
-        *model_presets("ggx"),  # Walter et al. 2007
     )
-}
+)
 
 
 def _ladder() -> SphereRow:

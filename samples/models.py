@@ -170,54 +170,55 @@ def picture_lobe_mesh(args, argv) -> dict:
 # -- energy ----------------------------------------------------------------------------------------------
 
 THETAS = np.radians(np.linspace(0.0, 89.0, 46))
-FAMILIES = (  # (panel title, [(model, the width key or None, values)])
-    ("Phong family", [("phong", "n", (5.0, 20.0, 100.0)), ("phong-normalized", "n", (5.0, 20.0, 100.0))]),
-    ("Blinn family", [("blinn-phong", "n", (20.0, 80.7)), ("blinn-phong-normalized", "n", (2.0, 8.76, 80.7))]),
-    (
-        "Microfacet, Ward",
-        [("beckmann", "roughness", (0.3, 0.7)), ("ggx", "roughness", (0.3, 0.7, 1.0)), ("ward", "ward_alpha", (0.2,))],
-    ),
-    (
-        "Diffuse",
-        [
-            ("lambert", None, (None,)),
-            ("oren-nayar", "sigma", (0.3, 1.2)),
-            ("oren-nayar-cycles", "diffuse_roughness", (1.0,)),
-        ],
-    ),
-)
-FURNACE = (  # one sphere per model, its term at k = 1 (k_s 0.3 and k_d 0.8 last: T6-like sums past 1)
-    ("lambert", {"kd": 1.0, "ks": 0.0}),
-    ("oren-nayar", {"kd": 1.0, "ks": 0.0, "diffuse": "oren-nayar", "sigma": 0.6}),
-    ("oren-nayar-cycles", {"kd": 1.0, "ks": 0.0, "diffuse": "oren-nayar-cycles", "diffuse_roughness": 1.0}),
-    ("phong", {"kd": 0.0, "ks": 1.0, "n": 20.0}),
-    ("blinn-phong", {"kd": 0.0, "ks": 1.0, "specular": "blinn-phong", "n": 80.7}),
-    ("phong-normalized", {"kd": 0.0, "ks": 1.0, "specular": "phong-normalized", "n": 20.0}),
-    ("blinn-phong-normalized", {"kd": 0.0, "ks": 1.0, "specular": "blinn-phong-normalized", "n": 8.76}),
-    ("beckmann", {"kd": 0.0, "ks": 1.0, "specular": "beckmann", "roughness": 0.4, "f0": 1.0}),
-    ("ggx", {"kd": 0.0, "ks": 1.0, "specular": "ggx", "roughness": 0.7, "f0": 1.0}),
-    ("ward", {"kd": 0.0, "ks": 1.0, "specular": "ward", "ward_alpha": 0.3}),
-    ("T6 k_d 0.8 + k_s 0.7, GGX", {"kd": 0.8, "ks": 0.7, "specular": "ggx", "roughness": 0.4, "f0": 1.0}),
-    ("T6 k_d 0.8 + k_s 0.7, Phong", {"kd": 0.8, "ks": 0.7, "n": 20.0}),
-)
+SHOWN = {name: m.showcase for name, m in MODELS.items() if m.showcase is not None}  # what each model shows
+
+
+def families() -> dict[str, list[str]]:
+    """The albedo panels: each family's models, the specular models' families first, in registry order."""
+    panels: dict[str, list[str]] = {}
+    for name in sorted(SHOWN, key=lambda name: MODELS[name].term != "specular"):
+        panels.setdefault(SHOWN[name].family, []).append(name)
+    return panels
+
+
+def short(model: str) -> str:
+    return MODELS[model].width.header if MODELS[model].width else MODELS[model].title
+
+
+def furnace_spheres() -> list[tuple[str, dict]]:
+    """One sphere per model, its term at k = 1; then the sums past 1 of T6's k_d 0.8 + k_s 0.7 under the
+    slides' diffuse, a BRDF's first, then the slides' model's."""
+    term_at_one = {"diffuse": {"kd": 1.0, "ks": 0.0}, "specular": {"kd": 0.0, "ks": 1.0}}
+    spheres = [
+        (name, {**term_at_one[MODELS[name].term], MODELS[name].term: name, **shown.furnace})
+        for name, shown in SHOWN.items()
+        if shown.furnace is not None
+    ]
+    sums = sorted((name for name, shown in SHOWN.items() if shown.t6 is not None), key=lambda n: not MODELS[n].bounded)
+    return spheres + [
+        (f"T6 k_d 0.8 + k_s 0.7, {short(name)}", {"kd": 0.8, "ks": 0.7, MODELS[name].term: name, **SHOWN[name].t6})
+        for name in sums
+    ]
+
+
 OVER = 1.01  # pbrt's energy test: a furnace value past it gains energy (noise and quadrature stay far below)
 CAUSE_COLOURS = {"model": (0.85, 0.1, 0.1), "light": (1.0, 0.6, 0.0), "sum": (0.55, 0.25, 0.75)}
 
 
-def label(model: str, key, value) -> str:
-    return MODELS[model].title if key is None else f"{MODELS[model].title}, {key} {value:g}"
+def label(model: str, values: dict) -> str:
+    return ", ".join([MODELS[model].title, *(f"{key} {value:g}" for key, value in values.items())])
 
 
 def albedo_panels(fig, grid, record: dict) -> float:
     """The directional albedo curves, one panel per family; returns the largest stated error."""
     worst = 0.0
-    for k, (title, entries) in enumerate(FAMILIES):
+    for k, (title, models) in enumerate(families().items()):
         ax = fig.add_subplot(grid[0, 6 * k : 6 * k + 5])
-        for model, key, values in entries:
-            for j, value in enumerate(values):
+        for model in models:
+            for j, values in enumerate(SHOWN[model].albedo):
                 params = {p.key: p.default for p in MODELS[model].params}
                 params |= {"f0": 1.0} if "f0" in params else {}
-                params |= {key: value} if key else {}
+                params |= values
                 a, error = energy.albedo_curve(MODELS[model], params, THETAS)
                 worst = max(worst, float(error.max()))
                 style = ("-", "--", ":")[j % 3]
@@ -227,7 +228,7 @@ def albedo_panels(fig, grid, record: dict) -> float:
                     color=lobes.colour_of(model),
                     lw=1.3,
                     ls=style,
-                    label=label(model, key, value),
+                    label=label(model, values),
                 )
                 record["albedo"].append(
                     {
@@ -254,7 +255,7 @@ def furnace_panels(fig, grid, args, record: dict) -> float:
     norm, noise, axes = TwoSlopeNorm(vmin=0.0, vcenter=1.0, vmax=1.6), 0.0, []
     if not args.no_cycles:
         from illumination_lab.renderers import furnace
-    for k, (name, values) in enumerate(FURNACE):
+    for k, (name, values) in enumerate(furnace_spheres()):
         m = Material(ka=0.0, **values)
         desc = energy.furnace_scene(m, (args.size, args.size))
         image, error = energy.furnace(desc)
@@ -352,42 +353,43 @@ def picture_energy(args, argv) -> dict:
 
 # -- translate -------------------------------------------------------------------------------------------
 
-SOURCES = (
-    ("phong", "n", (5.0, 20.0, 80.0, 320.0)),
-    ("blinn-phong", "n", (20.0, 80.7, 320.0)),
-    ("beckmann", "roughness", (0.25, 0.4, 0.6)),
-    ("ggx", "roughness", (0.25, 0.45, 0.7)),
-)
+SOURCE = reflection.DEFAULT["specular"]  # the chart: the slides' model translated to each other source
 
 
-def source_lobe(model: str, key: str, value: float) -> Lobe:
-    params = {p.key: p.default for p in MODELS[model].params} | {key: value}
+def sources() -> dict[str, tuple[float, ...]]:
+    """The models the translation table starts from, each at its widths."""
+    return {name: shown.translate for name, shown in SHOWN.items() if shown.translate}
+
+
+def source_lobe(model: str, value: float) -> Lobe:
+    params = {p.key: p.default for p in MODELS[model].params} | {MODELS[model].width.param: value}
     return Lobe(model, params | ({"f0": 1.0} if "f0" in params else {}))
 
 
 def picture_translate(args, argv) -> dict:
     from matplotlib.figure import Figure
 
-    rows = fitting.table([source_lobe(*s[:2], v) for s in SOURCES for v in s[2]])
+    rows = fitting.table([source_lobe(model, v) for model, values in sources().items() for v in values])
     fig = Figure(figsize=(15, 5.6), dpi=100)
     grid = fig.add_gridspec(1, 3, wspace=0.3)
     ns = np.geomspace(2.0, 1000.0, 10)
     samples = fitting.Samples()
     curves = {}
-    for k, target in enumerate(("blinn-phong", "beckmann", "ggx")):
+    axis = f"{short(SOURCE)} {MODELS[SOURCE].width.param}"
+    for k, target in enumerate(name for name in sources() if name != SOURCE):
         ax = fig.add_subplot(grid[0, k])
-        closed = [reflection.closed_form("phong", n, target) for n in ns]
-        fitted = [fitting.fit(source_lobe("phong", "n", n), target, samples) for n in ns]
+        closed = [reflection.closed_form(SOURCE, n, target) for n in ns]
+        fitted = [fitting.fit(source_lobe(SOURCE, n), target, samples) for n in ns]
         ax.plot(ns, closed, color="0.3", lw=1.4, label="closed form (translate.py)")
         ax.plot(ns, [f.width for f in fitted], color=lobes.colour_of(target), lw=1.6, ls="--", label="fitted (lobes)")
         ax.set_xscale("log")
-        ax.set_yscale("log" if target == "blinn-phong" else "linear")
-        ax.set_xlabel("Phong n", fontsize=8)
+        ax.set_yscale("log" if max(closed) > 10.0 * min(closed) else "linear")  # an exponent's decades
+        ax.set_xlabel(axis, fontsize=8)
         ax.set_ylabel(f"{target} {reflection.widths()[target].param}", fontsize=8)
         twin = ax.twinx()
         twin.plot(
             ns,
-            [fitting.closed(source_lobe("phong", "n", n), target, samples).residual for n in ns],
+            [fitting.closed(source_lobe(SOURCE, n), target, samples).residual for n in ns],
             color="0.3",
             lw=0.8,
             ls=":",
@@ -395,7 +397,7 @@ def picture_translate(args, argv) -> dict:
         twin.plot(ns, [f.residual for f in fitted], color=lobes.colour_of(target), lw=0.8, ls=":")
         twin.set_ylabel("relative residual (dotted)", fontsize=8)
         twin.set_ylim(0, 0.6)
-        ax.set_title(f"Phong n -> {MODELS[target].title}", fontsize=10)
+        ax.set_title(f"{axis} -> {MODELS[target].title}", fontsize=10)
         ax.legend(fontsize=7, frameon=False, loc="upper left")
         curves[target] = {
             "n": ns.tolist(),

@@ -4,13 +4,17 @@ graphs, Cycles' counterpart), with its own parameter as a socket, and compared b
 its declared width (Match With Model, the fit, the closed-form maps, the ladder, the models sheet, the
 lobes, the energy audit), without touching another file."""
 
+import ast
+import dataclasses
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from illumination_lab.core import energy, fitting, lobes, parameters, presets, reference, reflection
 from illumination_lab.core.camera import view_vectors
 from illumination_lab.core.reflection import translate
-from illumination_lab.core.reflection.base import Counterpart, ReflectionModel, Width
+from illumination_lab.core.reflection.base import Counterpart, ReflectionModel, SphereRow, Width
 from illumination_lab.core.scene import Material, Scene, SceneError
 from illumination_lab.renderers.registry import RENDERERS
 from support import assert_within_bound, render_live
@@ -300,3 +304,52 @@ def test_match_with_model_offers_and_fits_the_new_model(bpy, sharp, tmp_path, mo
     after = read_material(scene.objects["Left"].active_material)
     assert after.specular == "test-sharp" and after.ks == pytest.approx(0.4 / 0.5, rel=1e-5)
     assert after.params["test_exponent"] == pytest.approx(5.0, rel=1e-5)
+
+
+# -- the registry is the one place that names the models -------------------------------------------------
+
+
+def test_the_slide_deck_takes_the_models_rows_where_they_name_their_place():
+    """The deck (make demo) as the lecture orders it, the model rows joining in after the scene each
+    names: the list below is the deck before the rows named their places."""
+    assert list(presets.SLIDES) == [
+        *("ambient", "diffuse-ka", "diffuse-kd", "phong-n", "phong-ks", "blinn-vs-phong", "oren-nayar", "rgb"),
+        *("intrinsic", "attenuation", "fog", "fog-off", "multi-light", "point-only", "spot-only", "saturation"),
+        *("saturation-normalize", "shading", "shadows", "whitted", "antialias", "ggx-vs-beckmann"),
+    ]
+    row = SphereRow("x", "this test", "x", "x", ({"ka": 0.2},), deck_after="nonsense")
+    reflection.register(dataclasses.replace(THROWAWAY, presets=(row,)))
+    try:
+        with pytest.raises(ValueError, match=r"preset 'x': its deck_after 'nonsense' is no scene of the deck"):
+            presets.deck(tuple(presets.SLIDES.values()))
+    finally:
+        reflection.unregister(THROWAWAY.name)
+
+
+ROOT = Path(__file__).resolve().parents[1]
+OWN = ("core/reflection", "tests", "docs")  # the models' own files, and what tests and documents them
+# A model's name as a string literal anywhere else, and why it is not a model key.
+NOT_MODELS = {
+    ("core/scene.py", "phong"): "LEGACY_SHADING: the shading value files held before S15 was named per-pixel",
+}
+
+
+def model_name_literals() -> set[tuple[str, str]]:
+    """(file, name) for each string constant equal to a built-in model's name in the project's *.py
+    outside OWN and hidden folders (.venv)."""
+    names, found = set(reflection.MODELS), set()
+    for path in ROOT.rglob("*.py"):
+        rel = path.relative_to(ROOT)
+        if any(part.startswith(".") for part in rel.parts) or rel.as_posix().startswith(OWN):
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Constant) and node.value in names:
+                found.add((rel.as_posix(), node.value))
+    return found
+
+
+def test_no_file_but_the_models_own_names_a_model():
+    """Adding a model is its file and its line in core/reflection/__init__.py: nothing else names one
+    (the deck, the doc pictures, the ladder read the registry), but for the listed values that are not
+    model keys."""
+    assert model_name_literals() == set(NOT_MODELS)

@@ -83,6 +83,18 @@ class Width:
 
 
 @dataclass(frozen=True)
+class Showcase:
+    """What the pictures of docs/models.md show of a model (samples/models.py: the energy audit and the
+    parameter translation)."""
+
+    family: str  # the albedo panel it is drawn in (the panels in order of their first model, specular first)
+    albedo: tuple[dict, ...] = ({},)  # the parameters of its albedo curves, over the defaults (F0 = 1)
+    furnace: dict | None = None  # its white furnace sphere's parameters, its term at k = 1; None: no sphere
+    t6: dict | None = None  # its parameters in a furnace sphere of T6's k_d 0.8 + k_s 0.7, a sum past 1
+    translate: tuple[float, ...] = ()  # its width parameter's values the translation table starts from
+
+
+@dataclass(frozen=True)
 class SphereRow:
     """A preset of spheres side by side (left to right) under one point light, by default the slides' at
     (2, 2, 2), as the slides' tables T2-T5 are: core/presets.py turns it into a scene (three spheres as
@@ -98,6 +110,9 @@ class SphereRow:
     terms: tuple[str, ...] = ("ambient", "diffuse", "specular")
     names: tuple[str, ...] = ()  # the spheres' names, left to right (default: Left, Centre, Right)
     light_at: tuple[float, float, float] = (2.0, 2.0, 2.0)  # in the slides' frame: y up, the viewer towards +z
+    # Its place in the slide deck (core/presets.py SLIDES, make demo): right after the scene of this name;
+    # None: not in the deck, among the further presets
+    deck_after: str | None = None
 
 
 @dataclass(frozen=True)
@@ -112,6 +127,7 @@ class ReflectionModel:
     counterpart: Counterpart
     presets: tuple[SphereRow, ...] = ()
     width: Width | None = None  # a specular model whose highlight has a width to match
+    showcase: Showcase | None = None  # what the doc pictures show of it; None: nothing
     # What its term claims as a BRDF's pi f (N.L) (tests/test_model_harness.py checks both either way):
     reciprocal: bool = True  # f(L, V) = f(V, L); the slides' (R.V)^n and (N.H)^n, without N.L, are not
     bounded: bool = True  # its directional albedo stays at most 1 over its parameters' range

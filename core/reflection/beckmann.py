@@ -11,7 +11,7 @@ Cycles' Glossy BSDF, Beckmann, roughness r: the counterpart is exact.
 
 import numpy as np
 
-from .base import Counterpart, ReflectionModel
+from .base import Counterpart, ReflectionModel, Showcase
 from .microfacet import F0, ROUGHNESS, cook_torrance, cook_torrance_nodes
 from .translate import beckmann_width
 
@@ -59,6 +59,12 @@ MODEL = ReflectionModel(
     params=(ROUGHNESS, F0),
     numpy=numpy,
     nodes=nodes,
+    showcase=Showcase(
+        "Microfacet, Ward",
+        ({"roughness": 0.3}, {"roughness": 0.7}),
+        {"roughness": 0.4, "f0": 1.0},
+        translate=(0.25, 0.4, 0.6),
+    ),
     width=beckmann_width("Beckmann", rung=4),
     counterpart=Counterpart.glossy(
         "BECKMANN",

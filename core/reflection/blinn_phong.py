@@ -10,7 +10,7 @@ al. (2007) match to the microfacet distribution (N.H)^n: alpha = sqrt(2 / (n + 2
 
 import numpy as np
 
-from .base import EXPONENT, Counterpart, ReflectionModel, SphereRow
+from .base import EXPONENT, Counterpart, ReflectionModel, Showcase, SphereRow
 from .translate import beckmann_roughness, blinn_exponent, blinn_width
 
 
@@ -34,6 +34,7 @@ MODEL = ReflectionModel(
     params=(EXPONENT,),
     numpy=numpy,
     nodes=nodes,
+    showcase=Showcase("Blinn family", ({"n": 20.0}, {"n": 80.7}), {"n": 80.7}, translate=(20.0, 80.7, 320.0)),
     width=blinn_width("Blinn-Phong", rung=2),
     reciprocal=False,
     bounded=False,
@@ -56,6 +57,7 @@ MODEL = ReflectionModel(
                 {**T4, "specular": "blinn-phong", "n": MATCHED},
                 {**T4, "specular": "blinn-phong", "n": 20.0},
             ),
+            deck_after="phong-ks",
         ),
     ),
 )

@@ -14,7 +14,7 @@ Cycles' counterpart is the Beckmann lobe Walter et al. (2007) match to (N.H)^n, 
 
 import numpy as np
 
-from .base import EXPONENT, Counterpart, ReflectionModel
+from .base import EXPONENT, Counterpart, ReflectionModel, Showcase
 from .translate import beckmann_roughness, blinn_width
 
 
@@ -38,6 +38,7 @@ MODEL = ReflectionModel(
     params=(EXPONENT,),
     numpy=numpy,
     nodes=nodes,
+    showcase=Showcase("Blinn family", ({"n": 2.0}, {"n": 8.76}, {"n": 80.7}), {"n": 8.76}),
     width=blinn_width("Blinn-Phong normalised", rung=3),
     bounded=False,
     counterpart=Counterpart.glossy(

@@ -15,7 +15,7 @@ GGX's as tan^-4, a glow around the highlight that Beckmann (and Phong) lack.
 
 import numpy as np
 
-from .base import Counterpart, ReflectionModel, SphereRow
+from .base import Counterpart, ReflectionModel, Showcase, SphereRow
 from .microfacet import F0, ROUGHNESS, cook_torrance, cook_torrance_nodes
 from .translate import ggx_alpha, ggx_width, roughness
 
@@ -60,6 +60,13 @@ MODEL = ReflectionModel(
     params=(ROUGHNESS, F0),
     numpy=numpy,
     nodes=nodes,
+    showcase=Showcase(
+        "Microfacet, Ward",
+        ({"roughness": 0.3}, {"roughness": 0.7}, {"roughness": 1.0}),
+        {"roughness": 0.7, "f0": 1.0},
+        {"roughness": 0.4, "f0": 1.0},
+        (0.25, 0.45, 0.7),
+    ),
     width=ggx_width("GGX", rung=5),
     counterpart=Counterpart.glossy(
         "GGX",
@@ -79,6 +86,7 @@ MODEL = ReflectionModel(
                 for model, r in (("beckmann", TAIL_R), ("ggx", TAIL_R), ("ggx", SAME_CORE_R))
             ),
             terms=("ambient", "specular"),
+            deck_after="antialias",
         ),
     ),
 )

@@ -6,7 +6,7 @@ at roughness 0 is that BRDF.
 
 import numpy as np
 
-from .base import Counterpart, ReflectionModel, SphereRow
+from .base import Counterpart, ReflectionModel, Showcase, SphereRow
 
 
 def numpy(d, colour, params):
@@ -25,6 +25,7 @@ MODEL = ReflectionModel(
     params=(),
     numpy=numpy,
     nodes=nodes,
+    showcase=Showcase("Diffuse", furnace={}),
     counterpart=Counterpart(
         "ShaderNodeBsdfDiffuse",
         "diffuse",
@@ -40,6 +41,7 @@ MODEL = ReflectionModel(
             "T2: Lambert, I_a = 0.5, I_L = 0.8, k_d = 0.4, k_a = 0.4 / 0.8 / 0.6",
             tuple({"ka": ka, "kd": 0.4, "ks": 0.0} for ka in (0.4, 0.8, 0.6)),
             terms=("ambient", "diffuse"),
+            deck_after="ambient",
         ),
         SphereRow(
             "diffuse-kd",
@@ -48,6 +50,7 @@ MODEL = ReflectionModel(
             "T3: Lambert, I_a = 0.5, I_L = 0.8, k_a = 0.4, k_d = 0.4 / 0.8 / 0.6",
             tuple({"ka": 0.4, "kd": kd, "ks": 0.0} for kd in (0.4, 0.8, 0.6)),
             terms=("ambient", "diffuse"),
+            deck_after="diffuse-ka",
         ),
     ),
 )

@@ -23,7 +23,7 @@ import math
 import numpy as np
 
 from ..parameters import Param
-from .base import Counterpart, ReflectionModel, SphereRow
+from .base import Counterpart, ReflectionModel, Showcase, SphereRow
 
 SIGMA = Param(
     "sigma",
@@ -105,6 +105,7 @@ MODEL = ReflectionModel(
     params=(SIGMA,),
     numpy=numpy,
     nodes=nodes,
+    showcase=Showcase("Diffuse", ({"sigma": 0.3}, {"sigma": 1.2}), {"sigma": 0.6}),
     counterpart=Counterpart(
         "ShaderNodeBsdfDiffuse",
         "diffuse",
@@ -122,6 +123,7 @@ MODEL = ReflectionModel(
             tuple({"ka": 0.1, "kd": 0.8, "ks": 0.0, "diffuse": "oren-nayar", "sigma": s} for s in (0.0, 0.3, 0.6)),
             terms=("ambient", "diffuse"),
             light_at=GRAZING_LIGHT,
+            deck_after="blinn-vs-phong",
         ),
     ),
 )

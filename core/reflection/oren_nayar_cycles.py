@@ -21,7 +21,7 @@ import numpy as np
 
 from ..fold import ONE, ZERO, is_number
 from ..parameters import Param
-from .base import Counterpart, ReflectionModel
+from .base import Counterpart, ReflectionModel, Showcase
 from .oren_nayar import cosine_nodes, cosines, incidence_share, incidence_share_nodes
 
 ROUGHNESS = Param(
@@ -117,6 +117,7 @@ MODEL = ReflectionModel(
     params=(ROUGHNESS,),
     numpy=numpy,
     nodes=nodes,
+    showcase=Showcase("Diffuse", ({"diffuse_roughness": 1.0},), {"diffuse_roughness": 1.0}),
     counterpart=Counterpart(
         "ShaderNodeBsdfDiffuse",
         "diffuse",

@@ -9,7 +9,7 @@ is higher: that difference is what the comparison shows.
 
 import numpy as np
 
-from .base import EXPONENT, Counterpart, ReflectionModel, SphereRow
+from .base import EXPONENT, Counterpart, ReflectionModel, Showcase, SphereRow
 from .translate import beckmann_roughness, blinn_exponent, phong_width
 
 
@@ -30,6 +30,9 @@ MODEL = ReflectionModel(
     params=(EXPONENT,),
     numpy=numpy,
     nodes=nodes,
+    showcase=Showcase(
+        "Phong family", ({"n": 5.0}, {"n": 20.0}, {"n": 100.0}), {"n": 20.0}, {"n": 20.0}, (5.0, 20.0, 80.0, 320.0)
+    ),
     width=phong_width("Phong", rung=1),
     reciprocal=False,
     bounded=False,
@@ -45,6 +48,7 @@ MODEL = ReflectionModel(
             "Phong, n varies",
             "T4: Phong, k_a = 0.4, k_d = 0.4, k_s = 0.8, n = 20 / 5 / 40",
             tuple({"ka": 0.4, "kd": 0.4, "ks": 0.8, "n": n} for n in (20.0, 5.0, 40.0)),
+            deck_after="diffuse-kd",
         ),
         SphereRow(
             "phong-ks",
@@ -52,6 +56,7 @@ MODEL = ReflectionModel(
             "Phong, k_s varies",
             "T5: Phong, k_a = 0.4, k_d = 0.4, n = 5, k_s = 0.4 / 0.8 / 0.6",
             tuple({"ka": 0.4, "kd": 0.4, "ks": ks, "n": 5.0} for ks in (0.4, 0.8, 0.6)),
+            deck_after="phong-n",
         ),
     ),
 )

@@ -12,7 +12,7 @@ Phong's half-width in the plane of incidence), alpha = sqrt(2 / (n' + 2)) as for
 
 import numpy as np
 
-from .base import EXPONENT, Counterpart, ReflectionModel
+from .base import EXPONENT, Counterpart, ReflectionModel, Showcase
 from .translate import beckmann_roughness, blinn_exponent, phong_width
 
 
@@ -36,6 +36,7 @@ MODEL = ReflectionModel(
     params=(EXPONENT,),
     numpy=numpy,
     nodes=nodes,
+    showcase=Showcase("Phong family", ({"n": 5.0}, {"n": 20.0}, {"n": 100.0}), {"n": 20.0}),
     width=phong_width("Phong normalised"),
     counterpart=Counterpart.glossy(
         "BECKMANN",

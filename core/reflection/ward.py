@@ -22,7 +22,7 @@ import numpy as np
 
 from ..fold import ZERO, is_constant
 from ..parameters import Param
-from .base import Counterpart, ReflectionModel
+from .base import Counterpart, ReflectionModel, Showcase
 from .microfacet import ALPHA2_MIN, COS_MIN
 from .translate import ward_width
 
@@ -74,6 +74,7 @@ MODEL = ReflectionModel(
     params=(ALPHA,),
     numpy=numpy,
     nodes=nodes,
+    showcase=Showcase("Microfacet, Ward", ({"ward_alpha": 0.2},), {"ward_alpha": 0.3}),
     width=ward_width("Ward"),
     counterpart=Counterpart.glossy(
         "BECKMANN",
