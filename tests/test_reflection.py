@@ -1,6 +1,6 @@
 """Reflection models are units: a model defined here, registered with one call, is chosen by a material
 and rendered by every path that reads the registry (the gate, numpy, the live groups, the constant
-graphs, Cycles' counterpart), with its own parameter as a socket, and compared by every feature that reads
+graphs, Cycles' counterpart), with its own parameters as sockets, and compared by every feature that reads
 its declared width (Match With Model, the fit, the closed-form maps, the ladder, the models sheet, the
 lobes, the energy audit), without touching another file."""
 
@@ -19,26 +19,31 @@ from illumination_lab.core.scene import Material, Scene, SceneError
 from illumination_lab.renderers.registry import RENDERERS
 from support import assert_within_bound, render_live
 
+# The test's own model, w (R.V)^m on the lit side, Phong's lobe scaled: two parameters of its own, and the
+# width of (R.V)^m declared as Phong's is (the closed-form maps' own functions), a header and the last rung.
 WEIGHT = parameters.Param("test_weight", "Test Weight w", 0.5, 0.0, 1.0, "Height of the test lobe", "FACTOR")
+SHARPNESS = parameters.Param("test_exponent", "Test Exponent m", 1.0, 0.0, 1.0e4, "Sharpness of the test lobe")
 
 
 def numpy(d, colour, params):
-    return colour * d.RV * params["test_weight"] * d.lit  # w (R.V) on the lit side: Phong at n = 1, scaled
+    return colour * np.power(d.RV, params["test_exponent"]) * params["test_weight"] * d.lit
 
 
 def nodes(g, d, colour, params):
-    return g.scale(colour, g.mul(g.mul(d.RV, params["test_weight"]), d.lit))
+    lobe = g.mul(g.math("POWER", d.RV, params["test_exponent"]), params["test_weight"])
+    return g.scale(colour, g.mul(lobe, d.lit))
 
 
 THROWAWAY = ReflectionModel(
     name="test-lobe",
     term="specular",
-    title="w (R·V)",
+    title="w (R·V)^m",
     source="this test",
-    params=(WEIGHT,),
+    params=(WEIGHT, SHARPNESS),
     numpy=numpy,
     nodes=nodes,
     counterpart=Counterpart("ShaderNodeBsdfGlossy", "glossy", lambda p: {"Roughness": 0.5}),
+    width=Width("test_exponent", translate.blinn_exponent, translate.phong_exponent, (0.05, 1.0e4), "Test", 99),
 )
 
 
@@ -126,7 +131,7 @@ def test_materials_default_to_the_slides_models():
 def test_with_models_keeps_the_shared_parameters_and_defaults_the_rest(registered):
     m = Material(ka=0.3, ks=0.7, n=12.0)
     lobe = m.with_models(specular="test-lobe")
-    assert (lobe.ka, lobe.ks, lobe.params) == (0.3, 0.7, {"test_weight": 0.5})
+    assert (lobe.ka, lobe.ks, lobe.params) == (0.3, 0.7, {"test_weight": 0.5, "test_exponent": 1.0})
     assert lobe.with_models(specular="phong").params == {"n": 20.0}  # n was not the lobe's: its default
 
 
@@ -206,57 +211,24 @@ def test_a_counterpart_says_where_it_is_exact():
 
 # -- compared as the built-in models are: every feature reads the width the model declares ----------------
 
-# A second model of the test's own, with a width: w (R.V)^m, Phong's lobe scaled, declaring the width of
-# (R.V)^m as Phong's does (the closed-form maps' own functions), a header and the last rung.
-SHARPNESS = parameters.Param("test_exponent", "Test Exponent m", 1.0, 0.0, 1.0e4, "Sharpness of the test lobe")
-
-
-def sharp_numpy(d, colour, params):
-    return colour * np.power(d.RV, params["test_exponent"]) * 0.5 * d.lit
-
-
-def sharp_nodes(g, d, colour, params):
-    return g.scale(colour, g.mul(g.mul(g.math("POWER", d.RV, params["test_exponent"]), 0.5), d.lit))
-
-
-SHARP = ReflectionModel(
-    name="test-sharp",
-    term="specular",
-    title="(R·V)^m / 2",
-    source="this test",
-    params=(SHARPNESS,),
-    numpy=sharp_numpy,
-    nodes=sharp_nodes,
-    counterpart=Counterpart("ShaderNodeBsdfGlossy", "glossy", lambda p: {"Roughness": 0.5}),
-    width=Width("test_exponent", translate.blinn_exponent, translate.phong_exponent, (0.05, 1.0e4), "Test", 99),
-)
-
-
-@pytest.fixture
-def sharp():
-    reflection.register(SHARP)
-    yield SHARP
-    reflection.unregister(SHARP.name)
-
-
 PHONG_20 = lobes.Lobe("phong", {"n": 20.0}, 0.8)  # the slides' T4 left sphere: k_s 0.8 (R.V)^20
 
 
-def test_the_fit_and_the_closed_form_match_phong_with_the_new_model(sharp):
-    """0.8 (R.V)^20 is k_s (R.V)^m / 2 at m = 20, k_s = 1.6: the fit finds that, leaving nothing, and the closed
-    form returns m = 20 through n' and back; its table has the new model's row."""
-    fit = fitting.fit(PHONG_20, "test-sharp")
-    assert fit.params == {"test_exponent": pytest.approx(20.0, rel=1e-6)}
+def test_the_fit_and_the_closed_form_match_phong_with_the_new_model(registered):
+    """0.8 (R.V)^20 is k_s w (R.V)^m at w = 1/2 (its default), m = 20, k_s = 1.6: the fit finds that,
+    leaving nothing, and the closed form returns m = 20 through n' and back; its table has the new model's row."""
+    fit = fitting.fit(PHONG_20, "test-lobe")
+    assert fit.params == {"test_weight": 0.5, "test_exponent": pytest.approx(20.0, rel=1e-6)}
     assert fit.scale == pytest.approx(0.8 / 0.5, rel=1e-6) and fit.residual < 1e-6
-    assert reflection.closed_form("phong", 20.0, "test-sharp") == pytest.approx(20.0, rel=1e-12)
+    assert reflection.closed_form("phong", 20.0, "test-lobe") == pytest.approx(20.0, rel=1e-12)
     rows = fitting.table([PHONG_20])
-    assert [r["target"] for r in rows][-1] == "test-sharp" and rows[-1]["parameter"] == "test_exponent"
+    assert [r["target"] for r in rows][-1] == "test-lobe" and rows[-1]["parameter"] == "test_exponent"
 
 
-def test_the_ladder_the_models_sheet_and_the_lobes_take_the_new_model(sharp):
+def test_the_ladder_the_models_sheet_and_the_lobes_take_the_new_model(registered):
     from illumination_lab.sheets import plans
 
-    assert reflection.ladder()[-1] == "test-sharp" and "test-sharp" in reflection.widths()
+    assert reflection.ladder()[-1] == "test-lobe" and "test-lobe" in reflection.widths()
     row = presets._ladder()  # the ladder preset as it would be built with the model registered
     assert row.names[-1] == "Test" and row.materials[-1]["test_exponent"] == pytest.approx(20.0, rel=1e-12)
     plan = plans.model_sheet("phong-n", (64, 32), [plans.Column("reference")])
@@ -264,17 +236,17 @@ def test_the_ladder_the_models_sheet_and_the_lobes_take_the_new_model(sharp):
     desc = presets.get("phong-n").scene((64, 32))
     own = {k: m.params["n"] for k, m in desc.materials.items()}
     translated = plan.cell(0, len(reflection.ladder()) - 1)[0]  # each material at its own n's width
-    assert {m.specular for m in translated.materials.values()} == {"test-sharp"}
+    assert {m.specular for m in translated.materials.values()} == {"test-lobe"}
     assert {k: m.params["test_exponent"] for k, m in translated.materials.items()} == pytest.approx(own, rel=1e-12)
-    (lobe,) = lobes.material_lobes(desc.materials["left"], ("test-sharp",))
-    assert (lobe.weight, lobe.params) == (0.8, {"test_exponent": pytest.approx(20.0, rel=1e-12)})
+    (lobe,) = lobes.material_lobes(desc.materials["left"], ("test-lobe",))
+    assert lobe.weight == 0.8 and lobe.params == pytest.approx({"test_weight": 0.5, "test_exponent": 20.0}, rel=1e-12)
 
 
-def test_the_energy_audit_reads_the_new_models_albedo(sharp):
-    """The white furnace of (R.V)^m / 2: within 30 degrees of the normal its albedo is Phong's 2 / (m + 1)
+def test_the_energy_audit_reads_the_new_models_albedo(registered):
+    """The white furnace of w (R.V)^m at w = 1/2: within 30 degrees of the normal its albedo is Phong's 2 / (m + 1)
     times 1/2 (tests/test_energy.py's closed form), up to the lobe's part below the horizon, at least 60
     degrees from its peak: (1/2)^m over at most 2 pi / pi, 2e-6 at m = 20."""
-    material = Material(kd=0.0, ks=1.0, specular="test-sharp", test_exponent=20.0)
+    material = Material(kd=0.0, ks=1.0, specular="test-lobe", test_exponent=20.0)
     desc = energy.furnace_scene(material)
     rgba, error = energy.furnace(desc)
     g = reference.geometry(desc)
@@ -284,9 +256,9 @@ def test_the_energy_audit_reads_the_new_models_albedo(sharp):
     np.testing.assert_allclose(rgba[near, :3], 0.5 * 2.0 / 21.0, atol=error + 2e-6 + 1e-7)
 
 
-def test_match_with_model_offers_and_fits_the_new_model(bpy, sharp, tmp_path, monkeypatch):
+def test_match_with_model_offers_and_fits_the_new_model(bpy, registered, tmp_path, monkeypatch):
     """The Match menu lists it; the operator gives the active material (T5's left: k_s 0.4 (R.V)^5) the
-    width m = 5 and the k_s of the same lobe, k_s / 2 = 0.4: k_s = 0.8."""
+    width m = 5 and the k_s of the same lobe, k_s w = 0.4 at w = 1/2: k_s = 0.8."""
     from recording import context, draw
 
     from illumination_lab.addon import build, preferences
@@ -299,10 +271,10 @@ def test_match_with_model_offers_and_fits_the_new_model(bpy, sharp, tmp_path, mo
     scene.view_layers[0].objects.active = scene.objects["Left"]
     scene.view_layers[0].update()
     menu = draw(panels.ILLUMINATION_LAB_MT_match, context(scene, scene.objects["Left"]))
-    assert ("illumination_lab.match_model", {"model": "test-sharp"}) in menu.operators()
-    assert bpy.ops.illumination_lab.match_model(model="test-sharp") == {"FINISHED"}
+    assert ("illumination_lab.match_model", {"model": "test-lobe"}) in menu.operators()
+    assert bpy.ops.illumination_lab.match_model(model="test-lobe") == {"FINISHED"}
     after = read_material(scene.objects["Left"].active_material)
-    assert after.specular == "test-sharp" and after.ks == pytest.approx(0.4 / 0.5, rel=1e-5)
+    assert after.specular == "test-lobe" and after.ks == pytest.approx(0.4 / 0.5, rel=1e-5)
     assert after.params["test_exponent"] == pytest.approx(5.0, rel=1e-5)
 
 
