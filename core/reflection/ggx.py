@@ -64,8 +64,8 @@ MODEL = ReflectionModel(
         "Microfacet, Ward",
         ({"roughness": 0.3}, {"roughness": 0.7}, {"roughness": 1.0}),
         {"roughness": 0.7, "f0": 1.0},
-        {"roughness": 0.4, "f0": 1.0},
-        (0.25, 0.45, 0.7),
+        t6={"roughness": 0.4, "f0": 1.0},
+        translate=(0.25, 0.45, 0.7),
     ),
     width=ggx_width("GGX", rung=5),
     counterpart=Counterpart.glossy(

@@ -31,7 +31,11 @@ MODEL = ReflectionModel(
     numpy=numpy,
     nodes=nodes,
     showcase=Showcase(
-        "Phong family", ({"n": 5.0}, {"n": 20.0}, {"n": 100.0}), {"n": 20.0}, {"n": 20.0}, (5.0, 20.0, 80.0, 320.0)
+        "Phong family",
+        ({"n": 5.0}, {"n": 20.0}, {"n": 100.0}),
+        {"n": 20.0},
+        t6={"n": 20.0},
+        translate=(5.0, 20.0, 80.0, 320.0),
     ),
     width=phong_width("Phong", rung=1),
     reciprocal=False,
