@@ -121,6 +121,34 @@ class Graph:
         zero = self.math("MAXIMUM", self.math("MINIMUM", x.outputs[0], -3.0e38), 0.0, label="0, after")
         return self.vec("ADD", value, self.vec("SCALE", ONE, scale=zero), label="in turn")
 
+    def shared(self, name: str, inputs: dict[str, str], outputs: dict[str, str], build, **values: Value) -> dict:
+        """A group `inputs` -> `outputs` ({socket name: kind}) built once per file under `name` ("(GN)"
+        added in a geometry tree) by build(graph, {input: socket}) -> {output: operand}, instanced here with
+        its inputs fed from `values`; returns its outputs by name. For node arithmetic too large to repeat
+        in every group that reads it (the Principled BSDF's tables): a tree of thousands of nodes takes
+        Blender minutes to build, the same nodes in small groups seconds."""
+        full = name + ("" if self.tree.bl_idname == "ShaderNodeTree" else " (GN)")
+        tree = bpy.data.node_groups.get(full)
+        if tree is None:
+            tree = bpy.data.node_groups.new("IL building", self.tree.bl_idname)
+            try:
+                for socket, kind in inputs.items():
+                    add_socket(tree, socket, kind)
+                for socket, kind in outputs.items():
+                    add_socket(tree, socket, kind, output=True)
+                sub = Graph(tree)
+                gin, gout = sub.node("NodeGroupInput"), sub.node("NodeGroupOutput")
+                result = build(sub, {socket: gin.outputs[socket] for socket in inputs})
+                for socket in outputs:
+                    sub.feed(gout.inputs[socket], result[socket])
+            except BaseException:
+                bpy.data.node_groups.remove(tree)
+                raise
+            arrange(tree)
+            tree.name = full
+        node = self.group(tree, name, **values)
+        return {socket: node.outputs[socket] for socket in outputs}
+
     def group(self, tree: bpy.types.NodeTree, label: str = "", **inputs: Value) -> bpy.types.Node:
         node = self.node("ShaderNodeGroup" if self.tree.bl_idname == "ShaderNodeTree" else "GeometryNodeGroup", label)
         node.node_tree = tree
