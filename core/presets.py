@@ -363,6 +363,8 @@ SLIDES: dict[str, Preset] = {  # the lecture's scenes, in its order: the slide d
             _antialias,
         ),
         *model_presets("ggx"),  # Walter et al. 2007
+        *model_presets("principled"),  # Blender 5.0's Principled BSDF
+        *model_presets("principled-ggx"),
     )
 }
 

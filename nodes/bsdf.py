@@ -81,11 +81,12 @@ def bsdf_material(
 
     def lobe(node, colour):
         nonlocal lit
+        socket = node.inputs.get("Color") or node.inputs["Base Color"]  # the Principled BSDF's is its Base Color
         if gain is None:
-            g.feed(node.inputs["Color"], colour)
+            g.feed(socket, colour)
             shaders.append(node.outputs[0])
             return
-        g.feed(node.inputs["Color"], ONE)
+        g.feed(socket, ONE)
         as_colour = g.node("ShaderNodeShaderToRGB", "lit in white")
         g.feed(as_colour.inputs[0], node.outputs[0])
         lit = g.vadd(lit, g.vmul(as_colour.outputs["Color"], g.scale(colour, gain)), label="lobe x colour x gain")

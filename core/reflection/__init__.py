@@ -18,6 +18,7 @@ from . import (
     oren_nayar_cycles,
     phong,
     phong_normalized,
+    principled,
     ward,
 )
 from .base import TERMS, ReflectionModel
@@ -36,6 +37,8 @@ MODELS: dict[str, ReflectionModel] = {
         beckmann.MODEL,
         ggx.MODEL,
         ward.MODEL,
+        principled.MODEL,
+        principled.MODEL_GGX,
     )
 }
 

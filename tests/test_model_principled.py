@@ -1,0 +1,133 @@
+"""Cycles' Principled BSDF (core/reflection/principled.py): its tables against independent quadratures and
+Cycles' lookup written out by hand; at metallic 1, base colour 1 and GGX, Cook-Torrance with F = 1 exactly;
+the node graphs within the derived bound of numpy; Cycles' own Principled BSDF within the derived bound
+of the model, every covered pixel, metallic 0 / 0.5 / 1 at roughness 0.1 / 0.4 / 0.8, both
+distributions, ambient on."""
+
+import math
+
+import numpy as np
+import pytest
+
+from illumination_lab.core import bounds, presets, reference
+from illumination_lab.core.energy import albedo_and_error
+from illumination_lab.core.reflection import MODELS, ggx
+from illumination_lab.core.reflection import principled_tables as tables
+from illumination_lab.core.scene import Scene
+from illumination_lab.renderers.registry import RENDERERS
+from support import assert_within_bound, random_directions
+
+PARAMS = {
+    "metallic": 1.0,
+    "roughness": 0.4,
+    "eta": 1.5,
+    "specular_ior_level": 0.5,
+    "specular_tint": 1.0,
+    "diffuse_roughness": 0.0,
+}
+
+
+def test_the_energy_table_is_the_albedo_of_the_ggx_model():
+    """E(r, mu) on Cycles' grid against core/energy.py's quadrature of the ggx model at F0 = 1 (another
+    rule, in the light's angles): within QUADRATURE_ERROR where that rule resolves the lobe (r >= 0.25)."""
+    E = tables.tables()["E"]
+    for i in (8, 15, 31):
+        for j in (3, 10, 20, 31):
+            r, mu = tables.grid(32)[i], tables.grid(32)[j]
+            exact, error = albedo_and_error(MODELS["ggx"], {"roughness": r, "f0": 1.0}, math.acos(mu))
+            assert error < 1e-6
+            assert abs(E[j, i] - exact) < tables.QUADRATURE_ERROR, (r, mu, E[j, i], exact)
+
+
+def test_the_quadrature_at_twice_the_nodes_changes_no_entry_by_its_error():
+    """The sharpest lobes (r = 1/15, 1/31), grazing and normal views, and the roughest: each entry moves by
+    less than QUADRATURE_ERROR from QUADRATURE to twice the nodes each way."""
+    etas = tables.ior_from_f0(tables.grid(16, 1e-4, 0.99) ** 4)
+    S = tables.tables()["S"]
+    for i, j in ((1, 0), (1, 15), (4, 3), (15, 1), (15, 15)):
+        r, mu = tables.grid(16)[i], tables.grid(16)[j]
+        finer = tables.factor(r, mu, etas, 2 * tables.QUADRATURE)
+        assert np.abs(S[:, j, i] - np.clip(finer, 0, 1)).max() < tables.QUADRATURE_ERROR
+    E = tables.tables()["E"]
+    for i, j in ((1, 0), (1, 31), (31, 0), (16, 5)):
+        r, mu = tables.grid(32)[i], tables.grid(32)[j]
+        assert abs(E[j, i] - tables.albedo(r, mu, 2 * tables.QUADRATURE)) < tables.QUADRATURE_ERROR
+
+
+def test_a_mirror_reflects_everything_and_its_factor_is_the_fresnel_at_the_view():
+    """At r = 1e-4 (Cycles' delta lobe) E = 1, E_avg = 1 and S(mu) = (F(mu) - F0) / (1 - F0) exactly."""
+    t = tables.tables()
+    np.testing.assert_array_equal(t["E"][:, 0], 1.0)
+    assert t["E_avg"][0] == pytest.approx(1.0, abs=1e-12)
+    eta = tables.ior_from_f0(tables.grid(16, 1e-4, 0.99)[5] ** 4)
+    mu = tables.grid(16)
+    f0 = ((eta - 1) / (eta + 1)) ** 2
+    np.testing.assert_allclose(t["S"][5, :, 0], np.clip((tables.fresnel_dielectric(mu, eta) - f0) / (1 - f0), 0, 1))
+
+
+def cycles_lerp(values, x):
+    """kernel/util/lookup_table.h's lookup_table_read, written out: index, next index, fraction."""
+    x = min(max(x, 0.0), 1.0) * (len(values) - 1)
+    i = min(int(x), len(values) - 1)
+    t = x - i
+    return values[i] if t == 0 else (1 - t) * values[i] + t * values[min(i + 1, len(values) - 1)]
+
+
+def test_the_lookup_is_cycles_linear_interpolation():
+    t = tables.tables()
+    for r, mu, z in ((0.37, 0.61, 0.45), (0.0, 1.0, 0.0), (1.2, -0.1, 0.99), (0.5, 1 / 3, 2 / 15)):
+        E = cycles_lerp([cycles_lerp(row, r) for row in t["E"]], mu)
+        assert tables.energy(r, np.array(mu)) == pytest.approx(E, abs=1e-14)
+        assert tables.energy_average(r) == pytest.approx(cycles_lerp(t["E_avg"], r), abs=1e-14)
+        planes = [cycles_lerp([cycles_lerp(row, r) for row in plane], mu) for plane in t["S"]]
+        assert tables.dielectric_factor(r, np.array(mu), z) == pytest.approx(cycles_lerp(planes, z), abs=1e-14)
+
+
+def test_a_white_metal_with_ggx_is_cook_torrance_without_fresnel():
+    """Metallic 1, base colour 1: F82 is 1 at every angle, no dielectric or diffuse layer, so
+    principled-ggx is the ggx model at F0 = 1. For white (F_ss = 1, so F_ms = 1) Kulla and Conty's
+    compensation is 1 + (1 - E) / E = 1 / E: the lobe's albedo made 1."""
+    d, _ = random_directions()
+    white = np.ones(3)
+    single = ggx.numpy(d, white, {"roughness": 0.4, "f0": 1.0})
+    np.testing.assert_array_equal(MODELS["principled-ggx"].numpy(d, white, PARAMS), single)
+    multi = MODELS["principled"].numpy(d, white, PARAMS)
+    np.testing.assert_allclose(multi, single / tables.energy(0.4, d.NV), rtol=1e-12)
+
+
+def scene(model: str, roughness: float, size=(128, 64)) -> Scene:
+    """The principled preset (metallic 0, 0.5, 1, ambient on) at one roughness on every sphere."""
+    desc = presets.get(model).scene(size)
+    desc.options.saturation = "none"
+    for m in desc.materials.values():
+        m.params["roughness"] = roughness
+    return Scene.from_dict(desc.to_dict())
+
+
+@pytest.mark.parametrize("graphs", ["constant", "live"])
+def test_the_node_graphs_render_numpy_within_the_derived_bound(bpy, graphs):
+    result = RENDERERS["nodes"].run(presets.get("principled").scene((96, 48)), graphs=graphs)
+    assert assert_within_bound(result) < 0.5
+
+
+@pytest.mark.parametrize("model", ["principled", "principled-ggx"])
+def test_cycles_principled_bsdf_is_this_model_within_the_derived_bound(bpy, model):
+    """One sample, direct light only, ambient on: Cycles' Principled BSDF, every covered pixel, within
+    bounds.cycles_bound of the model, its tables' entries widened by what Cycles' own may differ
+    (principled_tables.DEVIATION; docs/conventions.md). Measured: at most 3.6e-4 below a value of 1, 2.6e-4
+    of the value above (peaks up to 13 at r = 0.1), 0.095 of the bound (metallic 0, r = 0.8: the layering's S)."""
+    for roughness in (0.1, 0.4, 0.8):
+        desc = scene(model, roughness)
+        result = RENDERERS["cycles-matched"].run(desc, spp=1)
+        p = result.passes
+        P, N = p["Position"].astype(float), p["Normal"].astype(float)
+        bound = bounds.cycles_bound(desc, P, N, p["index"])
+        covered = result.rgba[..., 3] > 0
+        assert set(np.unique(p["index"][covered])) == {0, 1, 2}
+        rgb = result.rgba[..., :3].astype(float)
+        ref = reference.shade_passes(desc, P, N, p["index"])[..., :3]
+        outside = ((rgb < bound.lo) | (rgb > bound.hi)) & covered[..., None]
+        error = np.abs(rgb - ref)[covered]
+        assert not outside.any(), f"r = {roughness}: {outside.sum()} values outside; largest error {error.max():.3g}"
+        assert (error / np.maximum(np.abs(ref[covered]), 1.0)).max() < 1e-3
+        assert bounds.share(bound, ref, rgb, covered) < 0.5
