@@ -115,7 +115,7 @@ def test_cycles_principled_bsdf_is_this_model_within_the_derived_bound(bpy, mode
     """One sample, direct light only, ambient on: Cycles' Principled BSDF, every covered pixel, within
     bounds.cycles_bound of the model, its tables' entries widened by what Cycles' own may differ
     (principled_tables.DEVIATION; docs/conventions.md). Measured: at most 3.6e-4 below a value of 1, 2.6e-4
-    of the value above (peaks up to 13 at r = 0.1), 0.095 of the bound (metallic 0, r = 0.8: the layering's S)."""
+    of the value above (peaks up to 13 at r = 0.1), 0.072 of the bound (metallic 0, r = 0.8: the layering's S)."""
     for roughness in (0.1, 0.4, 0.8):
         desc = scene(model, roughness)
         result = RENDERERS["cycles-matched"].run(desc, spp=1)

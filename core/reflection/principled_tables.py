@@ -37,10 +37,11 @@ TABLES_FILE = Path(__file__).with_name("principled_tables.npz")
 QUADRATURE = 256  # Gauss-Legendre nodes each way on the unit square of D_V's sampling
 AVERAGE_NODES = 64  # Gauss-Legendre nodes in mu for E_avg
 SIZES = {"E": (32, 32), "E_avg": (32,), "S": (16, 16, 16)}  # (z,) (mu,) r: Cycles' layout, r innermost
-# How far an entry may lie from Cycles' own (docs/conventions.md, "The Principled BSDF's tables"): the
-# standard deviation of Cycles' estimator at its sample count, 0.5 / sqrt(N) for a value in [0, 1] (1 / sqrt(N)
-# for E_avg's 2 mu E in [0, 2]), plus this quadrature's error (under 1e-4, tests/test_model_principled.py).
-QUADRATURE_ERROR = 1.0e-4
+# How far an entry may lie from Cycles' own (docs/conventions.md, "The Principled BSDF"): the standard
+# deviation of Cycles' estimator at its sample count, 0.5 / sqrt(N) for a value in [0, 1] (1 / sqrt(N) for
+# E_avg's 2 mu E in [0, 2]), plus this quadrature's error: twice its largest change at twice the nodes
+# (1.34e-4, E at mu = 1, r = 9/31), the error of a rule converging at least as 1 / n.
+QUADRATURE_ERROR = 3.0e-4
 DEVIATION = {
     "E": 0.5 / 2.0**11.5 + QUADRATURE_ERROR,
     "E_avg": 1.0 / 2.0**13 + QUADRATURE_ERROR,
