@@ -117,7 +117,8 @@ def test_quick_harness_on_a_tiny_configuration_writes_outputs_that_parse(bpy, tm
     # points as exact as the node path (the float32 bound: about 1e-5 near the highlights' peaks).
     rows = {r["model"]: r for r in report["models"]}
     assert list(rows) == list(reflection.MODELS) and {r["size"] for r in rows.values()} == {"32x32"}
-    exact = {"lambert", "beckmann", "ggx"} | ({"oren-nayar-cycles"} if bpy.app.version[:2] == (5, 0) else set())
+    on_5_0 = {"oren-nayar-cycles", "principled", "principled-ggx"}  # their closures are 5.0's
+    exact = {"lambert", "beckmann", "ggx"} | (on_5_0 if bpy.app.version[:2] == (5, 0) else set())
     assert {m for m, r in rows.items() if r["exact"]} == exact
     for name, r in rows.items():
         paths = [r["nodes"]] + ([r["cycles_matched"]] if r["exact"] else [])

@@ -131,3 +131,30 @@ def test_cycles_principled_bsdf_is_this_model_within_the_derived_bound(bpy, mode
         assert not outside.any(), f"r = {roughness}: {outside.sum()} values outside; largest error {error.max():.3g}"
         assert (error / np.maximum(np.abs(ref[covered]), 1.0)).max() < 1e-3
         assert bounds.share(bound, ref, rgb, covered) < 0.5
+
+
+def test_cycles_principled_bsdf_agrees_at_the_other_inputs(bpy):
+    """IOR, Specular IOR Level, Specular Tint (a metal's F82 tint and the dielectric's F0 scale) and
+    Diffuse Roughness (Cycles' Oren-Nayar under the layer), one sphere each, both distributions: every
+    covered pixel within the same bound. Measured: largest error 1.7e-5, 0.044 of the bound."""
+    others = (
+        {"eta": 1.33, "specular_ior_level": 0.2, "specular_tint": 0.5, "metallic": 0.0, "roughness": 0.3},
+        {"eta": 1.5, "specular_ior_level": 0.5, "specular_tint": 0.3, "metallic": 0.7, "roughness": 0.5},
+        {"eta": 2.5, "specular_ior_level": 0.8, "specular_tint": 1.0, "metallic": 0.0, "diffuse_roughness": 0.7},
+    )
+    for model in ("principled", "principled-ggx"):
+        desc = presets.get(model).scene((128, 64))
+        desc.options.saturation = "none"
+        for m, values in zip(desc.materials.values(), others, strict=True):
+            m.params.update(values)
+        desc = Scene.from_dict(desc.to_dict())
+        result = RENDERERS["cycles-matched"].run(desc, spp=1)
+        p = result.passes
+        P, N = p["Position"].astype(float), p["Normal"].astype(float)
+        bound = bounds.cycles_bound(desc, P, N, p["index"])
+        covered = result.rgba[..., 3] > 0
+        rgb = result.rgba[..., :3].astype(float)
+        outside = ((rgb < bound.lo) | (rgb > bound.hi)) & covered[..., None]
+        assert not outside.any(), f"{model}: {outside.sum()} values outside"
+        ref = reference.shade_passes(desc, P, N, p["index"])[..., :3]
+        assert bounds.share(bound, ref, rgb, covered) < 0.5
