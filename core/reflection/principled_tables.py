@@ -264,10 +264,14 @@ def _along_mu(g, blocks, mu, n: int):
     return total
 
 
+@cache
+def _digest() -> str:
+    return hashlib.sha1(b"".join(tables()[k].tobytes() for k in SIZES)).hexdigest()[:6]
+
+
 def _name(*parts) -> str:
     """A table group's name, with the tables' digest: a file keeps groups of other tables apart."""
-    digest = hashlib.sha1(b"".join(tables()[k].tobytes() for k in SIZES)).hexdigest()[:6]
-    return " ".join(("IL Principled", *map(str, parts), digest))
+    return " ".join(("IL Principled", *map(str, parts), _digest()))
 
 
 def _rows_group(g, name: str, rows: np.ndarray, r):
