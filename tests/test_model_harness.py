@@ -143,7 +143,11 @@ def test_cycles_renders_the_declared_counterpart(bpy, name):
         m = desc.materials[next(x.material for x in desc.objects if x.name == ob.name)]
         (node,) = (n for n in ob.active_material.node_tree.nodes if n.bl_idname in kinds)
         for key, value in c.inputs(m.params).items():
-            assert node.inputs[key].default_value == pytest.approx(value, rel=1e-6), (ob.name, key)
+            socket = node.inputs[key]
+            if socket.type == "RGBA" and len(value) == 3:  # a colour given as RGB gets alpha 1 (Graph.feed)
+                value = (*value, 1.0)
+            actual = tuple(socket.default_value) if isinstance(value, tuple) else socket.default_value
+            assert actual == pytest.approx(value, rel=1e-6), (ob.name, key)
         for key, value in c.settings.items():
             assert getattr(node, key) == value, (ob.name, key)
     assert math.isfinite(float(result.rgba.max()))

@@ -19,6 +19,7 @@ from . import (
     oren_nayar_cycles,
     phong,
     phong_normalized,
+    principled,
     toon,
     ward,
     ward_1992,
@@ -41,6 +42,7 @@ MODELS: dict[str, ReflectionModel] = {
         ward.MODEL,
         ward_1992.MODEL,
         *toon.MODELS,
+        *principled.MODELS,
     )
 }
 
