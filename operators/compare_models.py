@@ -24,7 +24,7 @@ from .view import description
 
 def grid(plan: plans.Plan, results: list) -> tuple[list[list], list[dict]]:
     """The plan's cells from its renders (a Result or an error string each, row by row): renders, the
-    differences of its pairs with their figures, then its pictures."""
+    differences of its pairs with their figures, then its pictures and its slices."""
     rows, figures, n = [], [], plan.width
     for r in range(len(plan.rows)):
         line, done = [], results[r * n : (r + 1) * n]
@@ -46,14 +46,14 @@ def grid(plan: plans.Plan, results: list) -> tuple[list[list], list[dict]]:
             line.append(layout.Cell(head, diff=(done[a].rgba, done[b].rgba), notes=layout.figure_lines(m)))
         rows.append(line)
     size = next((x.rgba.shape[1::-1] for x in results if not isinstance(x, str)), (320, 160))
-    if lobes.can_plot():  # no lobe row without matplotlib; the caller notes why
-        return rows, figures
-    rows.append(
-        [
-            layout.Cell(["lobes", p.title], picture=lobes.picture(list(p.lobes), p.N, p.L, p.V, size))
-            for p in plan.pictures
-        ]
-    )
+    if not lobes.can_plot():  # no lobe row without matplotlib; the caller notes why
+        rows.append(
+            [
+                layout.Cell(["lobes", p.title], picture=lobes.picture(list(p.lobes), p.N, p.L, p.V, size))
+                for p in plan.pictures
+            ]
+        )
+    rows.append([s.cell(tuple(size)) for s in plan.slices])  # numpy alone: always
     return rows, figures
 
 
@@ -95,7 +95,7 @@ class ILLUMINATION_LAB_OT_compare_models(NeedsCameraAndSlides, bpy.types.Operato
             if missing:
                 record["notes"] = [*plan.notes, f"No lobe row: {missing}."]
             command = f"Compare Models on scene {scene.name!r} ({self.renderer})"
-            titles = [r.title for r in plan.rows] + ["lobes"] * (not missing)
+            titles = [r.title for r in plan.rows] + ["lobes"] * (not missing) + ["slices"]
             paths = save_sheet(context, rows, plan.title, titles, record, plan.name, command)
         except (SceneError, ValueError, OSError, ImportError) as err:  # ImportError: no FLIP wheel
             self.report({"ERROR"}, f"Compare Models: {err}")

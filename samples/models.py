@@ -1,13 +1,15 @@
-"""Why models differ, as pictures: lobe plots, the lobe objects in a render, the energy audit and the
-parameter translation (issue 16; docs/models.md shows each).
+"""Why models differ, as pictures: lobe plots, the lobe objects in a render, the energy audit, the
+parameter translation and the BRDF slices (issues 16, 23; docs/models.md shows each).
 
     python samples/models.py lobes [--preset model-ladder] [--over view|light] --out docs/lobes.png
     python samples/models.py lobe-mesh [--preset model-ladder] --out docs/lobe-mesh.png
     python samples/models.py energy [--spp 256] [--size 96] [--no-cycles] --out docs/energy.png
     python samples/models.py translate --out docs/translate.png
+    python samples/models.py slices [--models phong,ggx] [--phi-d 90] [--size 180] --out docs/slices.png
 
 Each writes the PNG and a JSON of its numbers beside it (OUT.json), and prints a summary. `lobe-mesh` and
-`energy` (unless --no-cycles) need Blender: the PyPI bpy, or `blender -b -P samples/models.py -- ...`.
+`energy` (unless --no-cycles) need Blender: the PyPI bpy, or `blender -b -P samples/models.py -- ...`;
+every picture but `slices`'s slice arrays is drawn by matplotlib.
 Bad arguments: one line on stderr, exit code 2, nothing written.
 """
 
@@ -15,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import atexit
+import itertools
 import json
 import math
 import shlex
@@ -36,13 +39,14 @@ from illumination_lab.core import (  # noqa: E402
     presets,
     reference,
     reflection,
+    slices,
 )
-from illumination_lab.core.lobes import Lobe  # noqa: E402
+from illumination_lab.core.lobes import Lobe, matched_params  # noqa: E402
 from illumination_lab.core.reflection import MODELS  # noqa: E402
 from illumination_lab.core.scene import Material  # noqa: E402
 from illumination_lab.sheets import plans  # noqa: E402
 
-COMMANDS = ("lobes", "lobe-mesh", "energy", "translate")
+COMMANDS = ("lobes", "lobe-mesh", "energy", "translate", "slices")
 
 
 class Parser(argparse.ArgumentParser):
@@ -56,7 +60,9 @@ def arguments(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("--preset", default="model-ladder", help="lobes, lobe-mesh: the scene (default model-ladder)")
     parser.add_argument("--over", choices=lobes.OVER, default="view", help="lobes: sweep the viewer or the light")
     parser.add_argument("--spp", type=int, default=256, help="energy: Cycles samples per render (two renders)")
-    parser.add_argument("--size", type=int, default=96, help="energy: each furnace image's side in pixels")
+    parser.add_argument("--size", type=int, default=96, help="energy, slices: each image's side in pixels")
+    parser.add_argument("--models", help="slices: the models, comma-separated (default: the ladder's)")
+    parser.add_argument("--phi-d", type=float, default=90.0, help="slices: phi_d in degrees (default 90)")
     parser.add_argument("--no-cycles", action="store_true", help="energy: the numpy furnace only (no bpy)")
     parser.add_argument("--out", type=Path, required=True, help="the PNG to write")
     args = parser.parse_args(argv)
@@ -68,6 +74,14 @@ def arguments(argv: list[str]) -> argparse.Namespace:
         parser.error(f"unknown preset {args.preset!r}; known: {', '.join(presets.PRESETS)}")
     if not 1 <= args.spp <= 1 << 16 or not 8 <= args.size <= 1024:
         parser.error(f"--spp {args.spp} / --size {args.size}: spp in [1, 65536], size in [8, 1024]")
+    args.models = [m.strip() for m in args.models.split(",")] if args.models else list(reflection.ladder())
+    unknown = [m for m in args.models if m not in MODELS]
+    if unknown:
+        parser.error(f"--models: unknown reflection models {unknown}; known: {', '.join(MODELS)}")
+    if not 0.0 <= args.phi_d <= 360.0:
+        parser.error(f"--phi-d {args.phi_d:g}: give degrees in [0, 360]")
+    if args.picture == "slices" and lobes.can_plot():
+        parser.error(f"slices: {lobes.can_plot()} (the models sheet's slice row needs none)")
     return args
 
 
@@ -423,10 +437,87 @@ def picture_translate(args, argv) -> dict:
     return {"table": rows, "curves": curves}
 
 
+# -- slices ----------------------------------------------------------------------------------------------
+
+
+def slice_axes(fig, spec, s: slices.Slice, signed: bool):
+    """One slice, theta_h to the right and theta_d up in degrees, with its colour bar in decades."""
+    from matplotlib import cm, colors
+
+    ax = fig.add_subplot(spec)
+    ax.imshow(slices.colours(s, signed), extent=(0, 90, 0, 90), interpolation="nearest")
+    ax.set_xlabel("θh (deg)", fontsize=8)
+    ax.set_ylabel("θd (deg)", fontsize=8)
+    ax.set_xticks(range(0, 91, 15))
+    ax.set_yticks(range(0, 91, 15))
+    ax.tick_params(labelsize=7)
+    top = slices.scale_of(s)
+    ramp = colors.LinearSegmentedColormap.from_list("slice", slices.SIGNED if signed else slices.RAMP)
+    bar = fig.colorbar(cm.ScalarMappable(colors.Normalize(0.0, 1.0), ramp), ax=ax, fraction=0.046, pad=0.03)
+    if signed:
+        shares = [10.0**-k for k in range(slices.DECADES - 2)]  # the last decades crowd 0
+        values = [*shares, 0.0, *(-x for x in reversed(shares))]
+        levels = [0.5 * (1.0 + float(slices.signed_level(np.array(v), 1.0))) for v in values]
+        bar.set_ticks(levels, labels=[f"{v * top:+.2g}" if v else "0" for v in values])
+    else:
+        bar.set_ticks([k / slices.DECADES for k in range(slices.DECADES + 1)])
+        bar.set_ticklabels([f"{top * 10.0 ** (k - slices.DECADES):.2g}" for k in range(slices.DECADES + 1)])
+    bar.ax.tick_params(labelsize=7)
+    ax.set_title(s.title if signed else f"{s.title}: f", fontsize=9)
+    return ax
+
+
+def picture_slices(args, argv) -> dict:
+    """Each model's image slice, its f at the width the closed-form maps give for the default material's
+    (Phong n = 20), and below, each consecutive pair's signed difference."""
+    from matplotlib.figure import Figure
+
+    material = Material()
+    drawn = [Lobe(m, matched_params(material, m)) for m in args.models]
+    phi_d = math.radians(args.phi_d)
+    cuts = [slices.image_slice(lobe, args.size, phi_d) for lobe in drawn]
+    pairs = [slices.difference(a, b) for a, b in itertools.pairwise(cuts)]
+    rows, columns = 1 + bool(pairs), len(cuts)
+    fig = Figure(figsize=(3.6 * columns, 3.3 * rows + 0.9), dpi=100)
+    grid = fig.add_gridspec(rows, columns)
+    for c, s in enumerate(cuts):
+        slice_axes(fig, grid[0, c], s, False)
+    for c, s in enumerate(pairs):
+        slice_axes(fig, grid[1, c], s, True)
+    fig.suptitle(
+        f"BRDF slices at φd = {args.phi_d:g}° (Rusinkiewicz; BRDF Explorer's image slice): f on a log scale, "
+        f"{slices.DECADES} decades below each peak; pairs f_a − f_b, signed (red: a above b), symlog; grey "
+        "checker: L or V below the horizon",
+        fontsize=9,
+    )
+    fig.text(0.01, 0.01, f"Rebuild: {command(argv)}", fontsize=7, color="0.4")
+    fig.subplots_adjust(left=0.06, right=0.95, bottom=0.12, top=0.88, wspace=0.45, hspace=0.35)
+    lobes.save(fig, args.out)
+
+    def figures(s: slices.Slice) -> dict:
+        peak, th, td = s.peak
+        return {
+            "title": s.title,
+            "peak": peak,
+            "at_theta_h": th,
+            "at_theta_d": td,
+            "masked": int(np.isnan(s.values).sum()),
+        }
+
+    for s in cuts + pairs:
+        print(f"{s.title}: largest |value| {s.peak[0]:.4g} at theta_h {s.peak[1]:.1f}, theta_d {s.peak[2]:.1f} deg")
+    record = {"phi_d": args.phi_d, "size": args.size, "decades": slices.DECADES}
+    record["models"] = [
+        {"model": lobe.model, "params": lobe.params, **figures(s)} for lobe, s in zip(drawn, cuts, strict=True)
+    ]
+    return {**record, "differences": [figures(s) for s in pairs]}
+
+
 def main(argv: list[str]) -> int:
     args = arguments(argv)
     make = {"lobes": picture_lobes, "lobe-mesh": picture_lobe_mesh, "energy": picture_energy}
     make["translate"] = picture_translate
+    make["slices"] = picture_slices
     record = make[args.picture](args, argv)
     save_json(args.out, {"command": command(argv), **record})
     print(f"{args.picture}: {args.out.resolve()} (+ .json)")

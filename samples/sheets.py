@@ -304,9 +304,11 @@ def assemble(p: plans.Plan, tasks, outcomes, renders: Path, store: cells.Cache, 
             comparisons.append(figures)
             table.append(csv_line)
         grid.append(line)
+    size = next((o.rgba.shape[1::-1] for o in outcomes if o.rgba is not None), (320, 160))
     if p.pictures:
-        size = next((o.rgba.shape[1::-1] for o in outcomes if o.rgba is not None), (320, 160))
         grid.append([picture_cell(picture, size) for picture in p.pictures])
+    if p.slices:
+        grid.append([s.cell(tuple(size)) for s in p.slices])
     return grid, records, comparisons, table
 
 
@@ -356,7 +358,8 @@ def build(args, argv: list[str], p: plans.Plan, executor) -> int:
     today = datetime.date.today().isoformat()
     summaries = "; ".join(f"{c.renderer}: {RENDERERS[c.renderer].summary}" for c in p.columns)
     footer = [*layout.footer(blender, today, command), summaries, *p.notes]
-    composed = layout.compose(grid, p.title, footer, [row.title for row in p.rows] + ["lobes"] * bool(p.pictures))
+    titles = [row.title for row in p.rows] + ["lobes"] * bool(p.pictures) + ["slices"] * bool(p.slices)
+    composed = layout.compose(grid, p.title, footer, titles)
     for item in records + comparisons:
         item["box"] = composed.images.get((item["row"], item["column"]))
         item["label_box"] = composed.labels[item["row"], item["column"]]
@@ -398,6 +401,10 @@ def build(args, argv: list[str], p: plans.Plan, executor) -> int:
                 "box": composed.images.get((len(p.rows), c)),
             }
             for c, pic in enumerate(p.pictures)
+        ],
+        "slices": [
+            {"title": s.title, "box": composed.images.get((len(p.rows) + bool(p.pictures), c))}
+            for c, s in enumerate(p.slices)
         ],
     }
     if executor.name == "dask":

@@ -7,7 +7,7 @@
 - `model_sheet`: one preset with every sphere's specular model set to each model of the ladder in turn
   (reflection.ladder: the models by the rungs they declare) at the width the closed-form maps
   give (core/reflection/translate.py): one column per model, one row per renderer, a difference column
-  for each consecutive pair and a row of lobe plots.
+  for each consecutive pair, a row of lobe plots and a row of BRDF slices (core/slices.py).
 
 A sheet's columns are renderers (each row one scene), or, where a plan has `headers`, scenes (each row
 one renderer, `Row.scenes` one scene per column). Every sheet compares each column after the first
@@ -21,12 +21,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..core import parameters, presets, reference, reflection
+from ..core import parameters, presets, reference, reflection, slices
 from ..core.camera import view_vectors
 from ..core.illumination import light_vector
 from ..core.lobes import Lobe, matched_params
 from ..core.scene import Scene, with_setting
 from ..renderers.registry import stated_options
+from . import layout
 
 
 @dataclass(frozen=True)
@@ -62,6 +63,26 @@ class Picture:
     V: tuple[float, float, float]
 
 
+@dataclass(frozen=True)
+class SlicePicture:
+    """A slice cell: the image slice (core/slices.py) of a lobe's f, or with `minus` the signed difference of
+    two lobes' f. Drawn with numpy alone, so it needs no matplotlib (unlike a lobe plot)."""
+
+    title: str
+    lobe: Lobe
+    minus: Lobe | None = None
+
+    def cell(self, size: tuple[int, int]) -> layout.Cell:
+        """The cell at a render's size (W, H): the slice, its colour bar, the scale in its notes."""
+        s = slices.image_slice(self.lobe, min(size[1], 256))
+        if self.minus is not None:
+            s = slices.difference(s, slices.image_slice(self.minus, min(size[1], 256)))
+        signed = self.minus is not None
+        _, th, td = s.peak
+        notes = [slices.scale_text(slices.scale_of(s), signed), f"peak at th {th:.1f}, td {td:.1f} deg"]
+        return layout.Cell(["slice", self.title], picture=slices.picture(s, size, signed), notes=notes)
+
+
 @dataclass
 class Plan:
     name: str  # output file stem
@@ -72,6 +93,7 @@ class Plan:
     headers: tuple[str, ...] = ()  # the columns' titles where the columns are scenes
     pairs: tuple[tuple[int, int], ...] = ()  # the difference columns |a - b|; default (0, c) for each c
     pictures: tuple[Picture, ...] = ()  # a row of pictures under the renders: one per column, then per pair
+    slices: tuple[SlicePicture, ...] = ()  # a row of slices under those: one per column, then per pair
 
     @property
     def width(self) -> int:
@@ -268,6 +290,8 @@ def model_sheet(name: str, resolution, columns: list[Column], desc: Scene | None
 
     pictures = tuple(Picture(headers[c], (lobe(c),), N, L, V) for c in range(len(ladder)))
     pictures += tuple(Picture(f"{headers[a]} / {headers[b]}", (lobe(a), lobe(b)), N, L, V) for a, b in pairs)
+    cuts = tuple(SlicePicture(headers[c], lobe(c)) for c in range(len(ladder)))
+    cuts += tuple(SlicePicture(f"{headers[a]} - {headers[b]}", lobe(a), lobe(b)) for a, b in pairs)
     source = desc.objects[middle]
     first = desc.materials[source.material]
     key = reflection.MODELS[first.specular].width.param
@@ -282,6 +306,9 @@ def model_sheet(name: str, resolution, columns: list[Column], desc: Scene | None
         f"{first.params[key]:.4g} gives {widths}.",
         f"Lobes: k_s pi f (N.L) in the plane of incidence at {source.name}'s highlight (the pixel of largest R.V), "
         "the light held, V dotted.",
+        f"Slices: k_s f over (theta_h, theta_d) at phi_d = 90 deg (BRDF Explorer's image slice; theta_h to the "
+        f"right, theta_d up, 0 to 90 deg), f on a log scale over {slices.DECADES} decades below each slice's "
+        "peak; a pair's f_a - f_b signed (red: a above b), on its own scale.",
     ]
     return Plan(
         f"models-{name}",
@@ -292,4 +319,5 @@ def model_sheet(name: str, resolution, columns: list[Column], desc: Scene | None
         headers,
         pairs,
         pictures,
+        cuts,
     )
