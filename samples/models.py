@@ -473,25 +473,25 @@ def picture_slices(args, argv) -> dict:
     from matplotlib.figure import Figure
 
     material = Material()
-    drawn = [Lobe(m, matched_params(material, m)) for m in args.models]
+    drawn = [Lobe(m, matched_params(material, m), label=short(m)) for m in args.models]
     phi_d = math.radians(args.phi_d)
     cuts = [slices.image_slice(lobe, args.size, phi_d) for lobe in drawn]
     pairs = [slices.difference(a, b) for a, b in itertools.pairwise(cuts)]
     rows, columns = 1 + bool(pairs), len(cuts)
-    fig = Figure(figsize=(3.6 * columns, 3.3 * rows + 0.9), dpi=100)
+    fig = Figure(figsize=(3.8 * columns, 3.3 * rows + 1.0), dpi=100)
     grid = fig.add_gridspec(rows, columns)
     for c, s in enumerate(cuts):
         slice_axes(fig, grid[0, c], s, False)
     for c, s in enumerate(pairs):
         slice_axes(fig, grid[1, c], s, True)
-    fig.suptitle(
+    title = (
         f"BRDF slices at φd = {args.phi_d:g}° (Rusinkiewicz; BRDF Explorer's image slice): f on a log scale, "
         f"{slices.DECADES} decades below each peak; pairs f_a − f_b, signed (red: a above b), symlog; grey "
-        "checker: L or V below the horizon",
-        fontsize=9,
+        "checker: L or V below the horizon"
     )
+    fig.suptitle(textwrap.fill(title, 60 * columns), fontsize=9)
     fig.text(0.01, 0.01, f"Rebuild: {command(argv)}", fontsize=7, color="0.4")
-    fig.subplots_adjust(left=0.06, right=0.95, bottom=0.12, top=0.88, wspace=0.45, hspace=0.35)
+    fig.subplots_adjust(left=0.06, right=0.9, bottom=0.12, top=0.84, wspace=0.5, hspace=0.35)
     lobes.save(fig, args.out)
 
     def figures(s: slices.Slice) -> dict:

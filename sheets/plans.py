@@ -260,7 +260,8 @@ def highlight(desc: Scene, index: int) -> tuple[tuple, tuple, tuple]:
 
 def model_sheet(name: str, resolution, columns: list[Column], desc: Scene | None = None) -> Plan:
     """The ladder's models side by side on the preset's scene (or `desc`), one row per renderer in `columns`,
-    the differences of consecutive models, and the lobe plots at the middle sphere's highlight."""
+    the differences of consecutive models, the lobe plots at the middle sphere's highlight and the BRDF slices
+    of those lobes."""
     p = presets.get(name) if desc is None else None
     desc = desc if desc is not None else p.scene(resolution)
     ladder = reflection.ladder()

@@ -72,7 +72,7 @@ def test_lamberts_slice_is_its_albedo_over_pi_where_both_are_above_the_horizon()
     """f = k_d / pi exactly but for rounding: k_d (N.L), over N.L, over pi, three roundings against the one
     of k_d / pi, within 2 ulp; masked exactly where the closed form puts L or V below the horizon:
     L_z, V_z = cos td cos th -/+ sin td cos pd sin th."""
-    for phi_d in (slices.PHI_D, math.radians(40.0)):
+    for phi_d in (slices.PHI_D, math.radians(40.0), math.radians(140.0)):  # at 40, L goes below; at 140, V
         s = slices.image_slice(defaults("lambert", 0.8), 40, phi_d)
         th, td = slices.grid(40)
         tilt = np.sin(td) * math.cos(phi_d) * np.sin(th)
