@@ -150,10 +150,11 @@ def scale_of(s: Slice) -> float:
     return s.peak[0] or 1.0
 
 
-def colours(s: Slice, signed: bool) -> np.ndarray:
+def colours(s: Slice, signed: bool, top: float | None = None) -> np.ndarray:
     """The slice in display sRGB (size, size, 3), row 0 at the top (theta_d = 90 degrees): the log map, or
-    for `signed` the diverging map, on its own scale (scale_of); masked pixels a grey checker."""
-    top = scale_of(s)
+    for `signed` the diverging map, on the scale `top` (default its own, scale_of); masked pixels a grey
+    checker."""
+    top = top or scale_of(s)
     v = s.values[::-1]
     rgb = _ramp(SIGNED, 0.5 * (signed_level(v, top) + 1.0)) if signed else _ramp(RAMP, log_level(v, top))
     y, x = np.indices(v.shape)
@@ -187,10 +188,10 @@ def picture(s: Slice, size: tuple[int, int], signed: bool = False) -> np.ndarray
     if side < 8:
         raise ValueError(f"a slice picture needs at least 8 pixels a side, got a cell of {w} x {h}")
     source = np.clip((np.arange(side) + 0.5) * len(s.values) / side, 0, len(s.values) - 1).astype(int)
-    resampled = Slice(s.title, s.values[np.ix_(source, source)], s.phi_d)  # its peak may fall between pixels
-    out = np.full((h, w, 3), 0.13)
+    resampled = Slice(s.title, s.values[np.ix_(source, source)], s.phi_d)
+    out = np.full((h, w, 3), 0.13)  # the sheets' background
     y0 = (h - side) // 2
-    out[y0 : y0 + side, :side] = colours(resampled, signed)
+    out[y0 : y0 + side, :side] = colours(resampled, signed, scale_of(s))  # s's scale: its peak may fall between
     out[y0 : y0 + side, side + gap : side + gap + bar_w] = bar(side, bar_w, signed)
     return out
 

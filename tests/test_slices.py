@@ -110,12 +110,18 @@ def test_a_slice_is_reciprocal_as_the_model_declares_it(name):
 
 
 def test_the_pictures_mask_and_scales():
-    """A masked pixel is the grey checker and no other is; the log map is 1 at the peak and 0 six decades
-    below; a model minus itself is the diverging map's white; a difference refuses another phi_d."""
+    """A masked pixel is the grey checker and no other is; a picture draws the slice's pixels (nearest, where
+    smaller) on the whole slice's scale; the log map is 1 at the peak and 0 six decades below; a model minus
+    itself is the diverging map's white; a difference refuses another phi_d."""
     s = slices.image_slice(defaults("ggx"), 32, math.radians(40.0))
     rgb = slices.colours(s, False)
     grey = np.isin(rgb[..., 0], slices.MASKED) & (rgb.max(-1) == rgb.min(-1))
     np.testing.assert_array_equal(grey, np.isnan(s.values[::-1]))
+    np.testing.assert_array_equal(slices.picture(s, (40, 32))[:, :32], rgb)  # 32 pixels a side: as they are
+    fine = slices.image_slice(defaults("ggx"), 64)  # at 32 a side, every second pixel, on the whole slice's scale
+    every_second = slices.Slice("", fine.values[1::2, 1::2], fine.phi_d)
+    want = slices.colours(every_second, False, slices.scale_of(fine))
+    np.testing.assert_array_equal(slices.picture(fine, (40, 32))[:, :32], want)
     top = slices.scale_of(s)
     np.testing.assert_allclose(slices.log_level(np.array([top, top * 1e-3, top * 1e-6]), top), [1.0, 0.5, 0.0])
     np.testing.assert_allclose(slices.signed_level(np.array([-top, 0.0, top]), top), [-1.0, 0.0, 1.0])
