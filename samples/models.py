@@ -8,8 +8,8 @@ parameter translation and the BRDF slices (issues 16, 23; docs/models.md shows e
     python samples/models.py slices [--models phong,ggx] [--phi-d 90] [--size 180] --out docs/slices.png
 
 Each writes the PNG and a JSON of its numbers beside it (OUT.json), and prints a summary. `lobe-mesh` and
-`energy` (unless --no-cycles) need Blender: the PyPI bpy, or `blender -b -P samples/models.py -- ...`;
-every picture but `slices`'s slice arrays is drawn by matplotlib.
+`energy` (unless --no-cycles) need Blender: the PyPI bpy, or `blender -b -P samples/models.py -- ...`.
+matplotlib draws every picture; without it `slices` is refused (the models sheet's slices need none).
 Bad arguments: one line on stderr, exit code 2, nothing written.
 """
 
