@@ -17,15 +17,16 @@ from mathutils import Matrix
 from ..core import parameters, proxy
 from ..core.reflection import TERMS
 from ..core.scene import Scene
-from ..nodes import bsdf, constant, groups, primitive
+from ..nodes import bsdf, constant, light_groups, planar_shadows, primitive, trees
 from ..nodes.material import bind_mesh_shading, drive_from, illumination_node, make_material, models_of, read_material
+from ..nodes.shading_groups import mesh_shading_group, shading_group, shading_group_key
 from . import blender_mesh
 from .properties import ATTRIBUTE
 
 COLLECTION = "Illumination Lab"
 LAB_SCENE = "Illumination Lab"
 SCRATCH_SCENE = "IL Render"
-BLENDER_LIGHT_TYPES = {kind: blender for blender, kind in groups.BLENDER_LIGHT_KINDS.items()}
+BLENDER_LIGHT_TYPES = {kind: blender for blender, kind in light_groups.BLENDER_LIGHT_KINDS.items()}
 
 
 class Materials(StrEnum):
@@ -144,9 +145,9 @@ def build_scene(desc: Scene, scene: bpy.types.Scene, spec: BuildSpec = LIVE_NODE
 
 
 def _rebuild_light_rigs(scene) -> None:
-    for rig in groups.rigs(scene):
-        groups.rebuild_rig(scene, rig)
-    groups.purge_unused()
+    for rig in light_groups.rigs(scene):
+        light_groups.rebuild_rig(scene, rig)
+    trees.purge_unused()
 
 
 def _scene_state(scene) -> dict:
@@ -328,14 +329,14 @@ def _node_materials(
             created.append((materials[key], key))
             continue
         models = tuple(getattr(m, t) for t in TERMS)
-        shading = groups.shading_group_key(m.shading, shape, exact=key in exact)
+        shading = shading_group_key(m.shading, shape, exact=key in exact)
         if (shading, models) not in shading_groups:
             # Flat and Gouraud sum their lights per face or vertex: shadow rays cannot apply to them.
             rays = shadowed and shading in ("per-pixel", "per-pixel-mesh")
-            shading_groups[shading, models] = groups.shading_group(scene, shading, models, rays)
+            shading_groups[shading, models] = shading_group(scene, shading, models, rays)
         if shape == "mesh":
             if models not in mesh_groups:
-                mesh_groups[models] = groups.mesh_shading_group(scene, models)
+                mesh_groups[models] = mesh_shading_group(scene, models)
             mesh_shading[key] = mesh_groups[models]
         materials[key] = make_material(key, m, shading_groups[shading, models])
         created.append((materials[key], key))
@@ -357,18 +358,16 @@ def _planar_shadows(desc: Scene, scene, coll, created, materials) -> None:
     light = next(o for o in coll.objects if o.type == "LIGHT" and o.name.startswith(desc.lights[0].name))
     source = materials[grounds[0].material]
     models = models_of(illumination_node(source))
-    shadow = make_material(
-        f"{source.name} shadow", read_material(source), groups.shading_group(scene, "shadow", models)
-    )
+    shadow = make_material(f"{source.name} shadow", read_material(source), shading_group(scene, "shadow", models))
     created.append((shadow, shadow.name))
     drive_from(shadow, source)
-    tree = groups.planar_shadow_group(casters, light, ground, shadow)
-    mesh_data = _new(created, bpy.data.meshes, groups.PLANAR_SHADOWS)
+    tree = planar_shadows.planar_shadow_group(casters, light, ground, shadow)
+    mesh_data = _new(created, bpy.data.meshes, planar_shadows.PLANAR_SHADOWS)
     mesh_data.materials.append(shadow)
-    obj = _new(created, bpy.data.objects, groups.PLANAR_SHADOWS, mesh_data)
+    obj = _new(created, bpy.data.objects, planar_shadows.PLANAR_SHADOWS, mesh_data)
     coll.objects.link(obj)
     obj.pass_index = SHADOW_PASS_INDEX
-    modifier = obj.modifiers.new(groups.PLANAR_SHADOWS, "NODES")
+    modifier = obj.modifiers.new(planar_shadows.PLANAR_SHADOWS, "NODES")
     modifier.node_group = tree  # it reads casters, light and ground through Object Info: live as they move
 
 

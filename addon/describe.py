@@ -9,7 +9,7 @@ from mathutils import Vector
 
 from ..core import parameters
 from ..core.scene import Camera, Fog, Light, Object, Options, Scene
-from ..nodes.groups import BLENDER_LIGHT_KINDS, scene_lights
+from ..nodes.light_groups import BLENDER_LIGHT_KINDS, scene_lights
 from ..nodes.material import illumination_node, read_material
 from .properties import ATTRIBUTE
 

@@ -6,13 +6,13 @@ and their types change the graphs' shape, and a signature of both tells when tha
 
 import bpy
 
-from ..nodes import groups
+from ..nodes import light_groups
 
 
 @bpy.app.handlers.persistent
 def sync_light_rigs(scene, depsgraph=None):
-    if groups.rigs(scene):
-        groups.sync_lights(scene)
+    if light_groups.rigs(scene):
+        light_groups.sync_lights(scene)
 
 
 def register():

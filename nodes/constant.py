@@ -1,9 +1,10 @@
 """Materials specialised to one render: the local model with every value a constant.
 
-The live groups (nodes/groups.py) keep every term, switch and light as sockets so a student can edit
-them; a render of a fixed scene does not need that. Here the same formulas (nodes/formulas.py) get
-constants, which fold: a term switched off or with a zero coefficient, fog or attenuation disabled,
-saturation off, and a light that cannot reach the material's objects produce no nodes at all.
+The live groups (nodes/light_groups.py, nodes/shading_groups.py) keep every term, switch and light
+as sockets so a student can edit them; a render of a fixed scene does not need that. Here the same
+formulas (nodes/formulas.py) get constants, which fold: a term switched off or with a zero
+coefficient, fog or attenuation disabled, saturation off, and a light that cannot reach the
+material's objects produce no nodes at all.
 """
 
 from __future__ import annotations
@@ -15,8 +16,9 @@ import bpy
 from ..core import parameters, reflection
 from ..core.fold import ZERO, unit
 from ..core.scene import Light, Object, Scene
-from . import formulas, groups, sphere
+from . import formulas, sphere
 from .graph import Graph, arrange, new_material
+from .sphere_group import exact_sphere
 
 
 def reaches(light: Light, objects: list[Object]) -> bool:
@@ -64,7 +66,7 @@ def constant_material(name: str, desc: Scene, key: str, exact: Object | None = N
     else:
         centre = tuple(float(x) for x in exact.center)
         view = sphere.constant_view(desc.camera)
-        hit = groups.exact_sphere(g, view, centre, sphere.camera_point(desc.camera, centre), float(exact.radius))
+        hit = exact_sphere(g, view, centre, sphere.camera_point(desc.camera, centre), float(exact.radius))
         P, N, V = hit.P, hit.N, hit.V
     env = {t: float(getattr(o, t)) for t in parameters.TERMS}
     env["ambient_light"] = tuple(desc.ambient)

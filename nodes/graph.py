@@ -178,6 +178,12 @@ def add_param_socket(tree: bpy.types.NodeTree, p: Param):
     )
 
 
+def group_io(tree: bpy.types.NodeTree) -> tuple[bpy.types.Node, bpy.types.Node]:
+    """A group's Group Input and Group Output nodes, new."""
+    g = Graph(tree)
+    return g.node("NodeGroupInput"), g.node("NodeGroupOutput")
+
+
 def arrange(tree: bpy.types.NodeTree, dx: float = 200.0, dy: float = 170.0) -> None:
     """Lay nodes out in columns by their distance from the inputs, so the formula reads left to right."""
     feeding: dict[str, list[str]] = {}

@@ -8,7 +8,7 @@ from ..core.reflection import TERMS
 from ..core.scene import Material
 from . import drivers, sphere
 from .graph import Graph, arrange, new_material
-from .groups import MESH_SHADING, material_params, shading_of
+from .shading_groups import MESH_SHADING, material_params, shading_of
 
 ILLUMINATION_NODE = "Illumination Model"  # the group node whose inputs are the material's parameters
 

@@ -10,7 +10,7 @@ import bpy
 from ..addon.properties import ATTRIBUTE
 from ..core import reflection
 from ..core.reflection import TERMS
-from ..nodes import groups
+from ..nodes import shading_groups, trees
 from ..nodes.material import bind_mesh_shading, illumination_node, read_material, write_material
 from .polls import NeedsSlideMaterial, active_material
 from .shading import users
@@ -29,7 +29,7 @@ def rebind_mesh_shading(obj: bpy.types.Object, mat: bpy.types.Material, tree: bp
     if obj.animation_data is not None:
         for fcurve in [f for f in obj.animation_data.drivers if f.data_path.startswith("modifiers[")]:
             obj.animation_data.drivers.remove(fcurve)
-    obj.modifiers.remove(obj.modifiers[groups.MESH_SHADING])
+    obj.modifiers.remove(obj.modifiers[shading_groups.MESH_SHADING])
     bind_mesh_shading(obj, tree, mat, camera)
 
 
@@ -58,15 +58,15 @@ class ILLUMINATION_LAB_OT_set_reflection_model(NeedsSlideMaterial, bpy.types.Ope
         new = read_material(mat).with_models(**{self.term: self.model})
         models = tuple(getattr(new, t) for t in TERMS)
         key = node.node_tree["il_shading"]
-        name = groups.named(groups.SHADING_GROUPS[key], groups.SHADER, scene=context.scene, models=models)
-        groups.use_group(node, groups.current(name) or groups.shading_group(context.scene, key, models))
+        name = trees.named(shading_groups.SHADING_GROUPS[key], trees.SHADER, scene=context.scene, models=models)
+        trees.use_group(node, trees.current(name) or shading_groups.shading_group(context.scene, key, models))
         write_material(mat, new)
         meshes = [o for o in users(context.scene, mat) if getattr(o, ATTRIBUTE).shape == "MESH"]
         if meshes:
-            tree = groups.mesh_shading_group(context.scene, models)
+            tree = shading_groups.mesh_shading_group(context.scene, models)
             for obj in meshes:
                 rebind_mesh_shading(obj, mat, tree, context.scene.camera)
-        groups.purge_unused()  # the groups of the old pair no material uses any more
+        trees.purge_unused()  # the groups of the old pair no material uses any more
         self.report({"INFO"}, f"{mat.name}: {self.term} {reflection.MODELS[self.model].title}")
         return {"FINISHED"}
 

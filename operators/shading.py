@@ -8,7 +8,7 @@ import bpy
 
 from ..addon.properties import ATTRIBUTE, from_enum, to_enum
 from ..core import parameters
-from ..nodes import groups, sphere
+from ..nodes import shading_groups, sphere, trees
 from ..nodes.material import illumination_node, models_of
 from .polls import NeedsSlideMaterial, active_material
 
@@ -19,7 +19,7 @@ SHADING_ITEMS = [(to_enum(s), SHADING_LABELS[s], parameters.SHADING_HELP[s]) for
 def current_shading(node: bpy.types.Node) -> str | None:
     """The shading (per-pixel, gouraud, flat) of a material's group node; None if its group is not a shading group."""
     shading = node.node_tree.get("il_shading") if node.node_tree is not None else None
-    return groups.shading_of(shading) if shading is not None else None
+    return shading_groups.shading_of(shading) if shading is not None else None
 
 
 def users(scene: bpy.types.Scene, mat: bpy.types.Material) -> list[bpy.types.Object]:
@@ -39,9 +39,9 @@ def shading_error(shading: str, mat: bpy.types.Material, objects: list[bpy.types
         )
     if meshes and len(meshes) < len(objects):
         return f"material {mat.name!r} is on both polygon meshes and other shapes; give each its own material"
-    missing = [o.name for o in meshes if o.modifiers.get(groups.MESH_SHADING) is None]
+    missing = [o.name for o in meshes if o.modifiers.get(shading_groups.MESH_SHADING) is None]
     if missing:
-        return f"{', '.join(missing)}: no {groups.MESH_SHADING!r} modifier to evaluate polygon shading"
+        return f"{', '.join(missing)}: no {shading_groups.MESH_SHADING!r} modifier to evaluate polygon shading"
     return None
 
 
@@ -67,12 +67,12 @@ class ILLUMINATION_LAB_OT_set_shading(NeedsSlideMaterial, bpy.types.Operator):
             self.report({"ERROR"}, error)
             return {"CANCELLED"}
         shape = "mesh" if getattr(objects[0], ATTRIBUTE).shape == "MESH" else "sphere"
-        key = groups.shading_group_key(shading, shape, exact=bool(objects[0].data.get(sphere.PROXY)))
+        key = shading_groups.shading_group_key(shading, shape, exact=bool(objects[0].data.get(sphere.PROXY)))
         node = illumination_node(mat)
         models = models_of(node)
-        name = groups.named(groups.SHADING_GROUPS[key], groups.SHADER, scene=context.scene, models=models)
-        groups.use_group(node, groups.current(name) or groups.shading_group(context.scene, key, models))
-        groups.purge_unused()  # the shading group no material uses any more
+        name = trees.named(shading_groups.SHADING_GROUPS[key], trees.SHADER, scene=context.scene, models=models)
+        trees.use_group(node, trees.current(name) or shading_groups.shading_group(context.scene, key, models))
+        trees.purge_unused()  # the shading group no material uses any more
         self.report({"INFO"}, f"{mat.name}: {parameters.SHADING_HELP[shading]}")
         return {"FINISHED"}
 

@@ -20,7 +20,7 @@ def render_nodes(desc: Scene, spp: int = 1, graphs: str = Graphs.CONSTANT, spher
     """The local model's node graphs rendered on the emission path; spp > 1 averages that many samples
     over each pixel. `graphs` "constant" (what the renderer ships) builds one constant graph per
     material for this render (nodes/constant.py), "live" the editable groups driven by the scene
-    (nodes/groups.py), read back with describe(): the same image, 1e-6 apart (tested). `spheres`
+    (nodes/shading_groups.py), read back with describe(): the same image, 1e-6 apart (tested). `spheres`
     "analytic" intersects each sphere exactly in the shader (nodes/sphere.py), "tessellated" renders
     its segments x rings mesh."""
     graphs, spheres = Graphs(graphs), Spheres(spheres)

@@ -49,7 +49,7 @@ def test_zips_hold_the_add_on_and_their_wheels_and_nothing_else(zips):
         with zipfile.ZipFile(path) as z:
             names = z.namelist()
             manifest = tomllib.loads(z.read("blender_manifest.toml").decode())
-        wanted = {"__init__.py", "ui/panels.py", "addon/preferences.py", "operators/render_view.py", "nodes/groups.py"}
+        wanted = {"__init__.py", "ui/panels.py", "addon/preferences.py", "operators/render_view.py", "nodes/trees.py"}
         assert wanted <= set(names)
         wheels = tomllib.loads(manifest_text(python))["wheels"]
         assert sorted(n for n in names if n.startswith("wheels/")) == sorted(w.removeprefix("./") for w in wheels)

@@ -10,9 +10,10 @@ from illumination_lab.addon import build, describe
 from illumination_lab.core import bounds, presets, reference
 from illumination_lab.core.metrics import away_from_edges
 from illumination_lab.core.scene import Camera, Fog, Light, Material, Object, Options, Scene
-from illumination_lab.nodes import groups
+from illumination_lab.nodes import light_groups, trees
 from illumination_lab.nodes.drivers import SCALE
 from illumination_lab.nodes.material import ILLUMINATION_NODE, illumination_node
+from illumination_lab.nodes.shading_groups import SHADING_GROUPS
 from illumination_lab.renderers import passes as passes_module
 from support import (
     NODE_PATHS,
@@ -244,10 +245,9 @@ def test_a_light_added_in_the_scene_joins_the_sum(bpy):
 def test_group_sockets_are_described_with_ranges_and_subtypes(bpy, spheres):
     from illumination_lab.core import parameters
     from illumination_lab.core.reflection import phong
-    from illumination_lab.nodes import groups
 
     build.build_scene(presets.get("rgb").scene((32, 16)), build.lab_scene(), build.BuildSpec(spheres=spheres))
-    shading_name = groups.SHADING_GROUPS["per-pixel-sphere" if spheres == build.Spheres.ANALYTIC else "per-pixel"]
+    shading_name = SHADING_GROUPS["per-pixel-sphere" if spheres == build.Spheres.ANALYTIC else "per-pixel"]
     for name in (shading_name, "IL Lights", "IL Point Light"):
         items = [i for i in bpy.data.node_groups[name].interface.items_tree if i.item_type == "SOCKET"]
         assert items and all(i.description for i in items), name
@@ -319,7 +319,7 @@ def evaluated(bpy, scene):
         return bpy.context.evaluated_depsgraph_get()
 
 
-SOURCE_LABELS = {label for label, *_ in groups.SOURCE.values()}
+SOURCE_LABELS = {label for label, *_ in light_groups.SOURCE.values()}
 
 
 def true_size(value, scale: float = SCALE):
@@ -333,7 +333,7 @@ def driven(bpy, scene) -> dict:
     each slide material's group node (material, socket)."""
     dg = evaluated(bpy, scene)
     out = {}
-    for node in bpy.data.node_groups[groups.LIGHTS].evaluated_get(dg).nodes:
+    for node in bpy.data.node_groups[light_groups.LIGHTS].evaluated_get(dg).nodes:
         for socket in node.inputs if node.type == "GROUP" else ():
             if socket.name in SOURCE_LABELS:
                 out[(node.name, socket.name)] = true_size(socket.default_value)
@@ -540,13 +540,13 @@ def test_group_names_past_blender_4_2s_63_bytes_stay_distinct_and_whole(bpy):
     Long names get a hash of the whole instead, identical on every Blender version."""
     models = ("oren-nayar-cycles", "phong")
     names = {
-        shadowed: groups.named(groups.SHADING_GROUPS["per-pixel-sphere"], groups.SHADER, shadowed, models=models)
+        shadowed: trees.named(SHADING_GROUPS["per-pixel-sphere"], trees.SHADER, shadowed, models=models)
         for shadowed in (False, True)
     }
     assert names[False] == "IL Per-Pixel Shading (exact sphere) [oren-nayar-cycles + phong]"
-    assert len(names[True].encode()) <= groups.ID_NAME_BYTES and names[True] != names[False]
+    assert len(names[True].encode()) <= trees.ID_NAME_BYTES and names[True] != names[False]
     for name in names.values():
-        tree = groups.build_group(name, lambda tree: None)
+        tree = trees.build_group(name, lambda tree: None)
         assert tree.name == name and bpy.data.node_groups[name] == tree
-    assert groups.build_group(names[True], lambda tree: None).name == names[True]  # a rebuild swaps in place
+    assert trees.build_group(names[True], lambda tree: None).name == names[True]  # a rebuild swaps in place
     assert len([g for g in bpy.data.node_groups if g.name in names.values()]) == 2

@@ -32,9 +32,10 @@ from illumination_lab.addon import build
 from illumination_lab.core import bounds, exr, illumination, presets, reference, whitted
 from illumination_lab.core.camera import view_vectors
 from illumination_lab.core.scene import Camera, Fog, Light, Material, Object, Options, Scene, SceneError
-from illumination_lab.nodes import groups
+from illumination_lab.nodes import light_groups
 from illumination_lab.nodes.drivers import SCALE
 from illumination_lab.nodes.graph import Graph, new_material
+from illumination_lab.nodes.shading_groups import SHADING_GROUPS
 from illumination_lab.renderers.passes import configure_emission_path, render_passes
 from illumination_lab.renderers.registry import RENDERERS
 from support import assert_within_bound, check_primitives, colour, fogs, lights, materials, options, render_live
@@ -61,9 +62,9 @@ def probe(
     tree = mat.node_tree
     tree.nodes.clear()
     g = Graph(tree)
-    node = g.group(groups.light_group(kind, ("lambert", specular)), "light")
+    node = g.group(light_groups.light_group(kind, ("lambert", specular)), "light")
     euler = Vector(light.direction).to_track_quat("-Z", "Y").to_euler("XYZ")
-    sources = {label for label, *_ in groups.SOURCE.values()}  # what drivers feed, scaled (nodes/drivers.py)
+    sources = {label for label, *_ in light_groups.SOURCE.values()}  # what drivers feed, scaled (nodes/drivers.py)
     values = {
         "P": P,
         "N": N,
@@ -245,7 +246,7 @@ def test_r_dot_v_rounded_above_1_is_clamped_to_1_exactly(bpy, specular):
     N = g.vec("NORMALIZE", fan.outputs[0])
     P = g.node("ShaderNodeNewGeometry").outputs["Position"]
     light = g.vec("SCALE", g.vec("ADD", P, g.vec("SCALE", N, scale=2.0)), scale=SCALE)  # the socket is scaled
-    node = g.group(groups.light_group("point", ("lambert", specular)), "light")
+    node = g.group(light_groups.light_group("point", ("lambert", specular)), "light")
     inputs = {"P": P, "N": N, "V": N, "Kd": (0.0, 0.0, 0.0), "Ks": (0.5, 0.5, 0.5), "Shininess n": 1.0e6}
     inputs |= {"Position": light, "Color": (SCALE,) * 3, "Power": SCALE, "Attenuation c1": SCALE}
     inputs |= {"Diffuse": 0.0, "Specular": 1.0, "Attenuation": 0.0}
@@ -447,8 +448,7 @@ def test_out_of_range_values_are_refused_at_the_door_and_clamped_by_the_sockets(
     node.inputs["Ambient k_a"].default_value = 1.5
     assert (
         node.inputs["Ambient k_a"].default_value == pytest.approx(1.0)
-        or bpy.data.node_groups[groups.SHADING_GROUPS["per-pixel-sphere"]].interface.items_tree["Ambient k_a"].max_value
-        == 1.0
+        or bpy.data.node_groups[SHADING_GROUPS["per-pixel-sphere"]].interface.items_tree["Ambient k_a"].max_value == 1.0
     )
 
 

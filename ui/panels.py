@@ -15,7 +15,7 @@ from ..addon.build import LAB_SCENE
 from ..addon.properties import ATTRIBUTE, from_enum
 from ..core import parameters, presets, reflection
 from ..core.reflection import TERMS
-from ..nodes.groups import ATTENUATION, BLENDER_LIGHT_KINDS
+from ..nodes.light_groups import ATTENUATION, BLENDER_LIGHT_KINDS
 from ..nodes.material import illumination_node, models_of
 from ..operators.build_scene import ILLUMINATION_LAB_OT_build_slide_scene as BuildSlideScene
 from ..operators.compare_models import ILLUMINATION_LAB_OT_compare_models as CompareModels
