@@ -39,12 +39,13 @@ def named(
     pair = "" if models is None or tuple(models) == DEFAULT_MODELS else " [{} + {}]".format(*models)
     suffix = scene.get("il_group_suffix", "") if scene is not None else ""
     full = name + pair + ("" if tree_type == SHADER else " (GN)") + (" (S16)" if shadowed else "") + suffix
-    return fit(full)
+    return id_name(full)
 
 
-def fit(name: str) -> str:
-    """`name` if Blender 4.2 can hold it (63 bytes; 5.0 holds 255), else its head and a hash of the
-    whole: Blender would cut it silently, and two groups cut to the same head would swap places."""
+def id_name(name: str) -> str:
+    """`name` if Blender 4.2 can hold it as an ID name (63 bytes; 5.0 holds 255), else its head and a
+    hash of the whole: Blender would cut it silently, and two groups cut to the same head would swap
+    places."""
     if len(name.encode()) <= ID_NAME_BYTES:
         return name
     head = name.encode()[: ID_NAME_BYTES - 8].decode(errors="ignore").rstrip()
