@@ -69,7 +69,7 @@ VIEW_SOURCES = {
     "kind": "camera.data.type",  # PERSP 0, ORTHO 1
     "angle_x": "camera.data.angle_x",
     "angle_y": "camera.data.angle_y",
-    "fit": "camera.data.sensor_fit",  # AUTO 0, HORIZONTAL 1, VERTICAL 2
+    "sensor_fit": "camera.data.sensor_fit",  # AUTO 0, HORIZONTAL 1, VERTICAL 2
     "ortho_scale": "camera.data.ortho_scale",
     "clip": "camera.data.clip_start",
     "w": "render.resolution_x",
@@ -78,9 +78,9 @@ VIEW_SOURCES = {
 }
 # The sensor spans the width (HORIZONTAL, or AUTO on a wide image) or the height (sensor height with
 # VERTICAL, sensor width with AUTO on a tall one); addon/describe.py reads the camera the same way.
-SPAN = "floor((h if fit == 2 else (w if fit == 1 or w >= h else h)) * p / 100)"
+SPAN = "floor((h if sensor_fit == 2 else (w if sensor_fit == 1 or w >= h else h)) * p / 100)"
 VIEW_EXPRESSIONS = {
-    "pitch": f"(ortho_scale if kind == 1 else 2 * tan((angle_y if fit == 2 else angle_x) / 2)) / {SPAN}",
+    "pitch": f"(ortho_scale if kind == 1 else 2 * tan((angle_y if sensor_fit == 2 else angle_x) / 2)) / {SPAN}",
     "half_width": "floor(w * p / 100) / 2",
     "half_height": "floor(h * p / 100) / 2",
     "ortho": "kind == 1",
