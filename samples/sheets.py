@@ -347,8 +347,6 @@ def build(args, argv: list[str], p: plans.Plan, executor) -> int:
     store = cells.Cache(None if args.no_cache else (args.cache or args.out / "cache"))
     args.out.mkdir(parents=True, exist_ok=True)
     needs_blender = any(RENDERERS[c.renderer].needs_blender for c in p.columns)
-    if needs_blender:
-        interrupt.blender_calls()  # the cells may render in this process
     outcomes = cells.run(tasks, executor, store, progress_printer(p))
     interrupt.check()  # nothing published after a signal recorded during the cells
     rendered = time.perf_counter()

@@ -32,6 +32,7 @@ from concurrent.futures.process import BrokenProcessPool
 from multiprocessing import get_context
 from typing import Any
 
+from ..core import interrupt
 from ..renderers.registry import RENDERERS
 from . import cells
 
@@ -59,6 +60,7 @@ class Local:
     def render(self, tasks: dict[str, cells.Task], needs_blender: bool) -> Iterator[tuple[str, cells.Outcome]]:
         if self.jobs <= 1 or len(tasks) <= 1 or cells.serial_reason():
             if needs_blender:
+                interrupt.blender_calls()  # Blender may call any frame from here on: a signal is recorded only
                 cells.prepare_blender()
             for key, task in tasks.items():
                 yield key, cells.render(task)

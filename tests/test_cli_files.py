@@ -31,7 +31,10 @@ SHEET = ("slides", "--preset", "shadows", "--renderers", "reference", "--size", 
 
 
 def sigint_default() -> None:
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    """In a child, before it runs: the signals the tests send at their default, whatever the launch (a
+    background job of a non-interactive shell starts with SIGINT ignored, nohup with SIGHUP ignored)."""
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, signal.SIG_DFL)
 
 
 def run(script: str, *args, prefix=(), limits=(), **kwargs) -> subprocess.CompletedProcess:

@@ -43,7 +43,10 @@ layout.save(composed, stem, {{"command": str(value)}}, [{{"value": value}}])
 
 
 def default_sigint():
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    """In a child, before it runs: the signals the tests send at their default, whatever the launch (a
+    background job of a non-interactive shell starts with SIGINT ignored, nohup with SIGHUP ignored)."""
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, signal.SIG_DFL)
 
 
 def test_two_sheets_saving_one_stem_at_once_leave_the_four_files_of_one(tmp_path):
