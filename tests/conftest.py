@@ -1,4 +1,6 @@
-"""Shared fixtures. The add-on is loaded from this checkout as `illumination_lab` (samples/lab.py).
+"""Shared fixtures. The add-on is loaded from this checkout as `illumination_lab` (samples/lab.py); the
+tests import their helpers from tests/support/ and the scripts they also run in other processes from
+tests/scripts/ (test_*.py are the only modules pytest collects).
 
 Blender's user folders are redirected to a temporary directory before bpy is first imported, so the
 suite never touches ~/.config/blender.
@@ -11,8 +13,9 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "samples"))
+TESTS = Path(__file__).resolve().parent
+ROOT = TESTS.parent
+sys.path[:0] = [str(ROOT / "samples"), str(TESTS), str(TESTS / "scripts")]
 os.environ.setdefault("BLENDER_USER_RESOURCES", tempfile.mkdtemp(prefix="il-blender-user-"))
 
 import lab  # noqa: E402

@@ -1,4 +1,4 @@
-"""A .blend saved with a slide scene, reopened in a fresh process (tests/blend_reopen.py), keeps its
+"""A .blend saved with a slide scene, reopened in a fresh process (tests/scripts/blend_reopen.py), keeps its
 bindings (drivers, light rigs, groups, modifiers) and renders the same image bit for bit; moving its
 light there relights it as the numpy model of the moved light says (test_ui.py reopens in-process)."""
 
@@ -18,7 +18,7 @@ from illumination_lab.renderers.passes import render_passes
 from illumination_lab.renderers.result import Result
 from support import assert_within_bound, light_of, max_error, render_live
 
-SCRIPT = Path(__file__).resolve().parent / "blend_reopen.py"
+SCRIPT = Path(__file__).resolve().parent / "scripts" / "blend_reopen.py"
 
 
 def every_binding():

@@ -26,6 +26,7 @@ import pytest
 from illumination_lab.core import presets, scene
 
 SAMPLES = Path(__file__).resolve().parents[1] / "samples"
+BLOCKING = Path(__file__).resolve().parent / "scripts" / "blocking_write.py"
 REFERENCE = ("--preset", "shadows", "--renderer", "reference", "--size", "32", "16")
 SHEET = ("slides", "--preset", "shadows", "--renderers", "reference", "--size", "32", "16", "--jobs", "1")
 
@@ -289,9 +290,9 @@ def test_an_interrupted_sheet_is_not_written(tmp_path):
 
 def test_a_sigint_ignored_at_start_stays_ignored(tmp_path):
     """The convention (core/interrupt.py): whoever started the process with SIGINT ignored chose that. A child
-    stopped inside its write (tests/blocking_write.py) lives on through SIGINT; SIGTERM still ends it."""
+    stopped inside its write (tests/scripts/blocking_write.py) lives on through SIGINT; SIGTERM still ends it."""
     marker, out = tmp_path / "marker", tmp_path / "x.exr"
-    blocking = [sys.executable, str(Path(__file__).parent / "blocking_write.py"), str(marker), "exr-written"]
+    blocking = [sys.executable, str(BLOCKING), str(marker), "exr-written"]
     child = subprocess.Popen(
         [*blocking, str(SAMPLES / "render.py"), *REFERENCE, "--out", str(out)],
         stdout=subprocess.DEVNULL,

@@ -29,7 +29,7 @@ ROOT = Path(__file__).resolve().parents[1]
 SHEETS = ROOT / "samples" / "sheets.py"
 BENCH = ROOT / "samples" / "bench_render.py"
 SWEEP = ["sweep", "--sweep", "n=1,5,20", "--size", "64", "32"]  # nodes and reference columns: 6 cells
-PYTHONPATH = os.pathsep.join([str(ROOT / "samples"), str(ROOT / "tests")])  # dask_worker, dask_stuck
+PYTHONPATH = os.pathsep.join([str(ROOT / "samples"), str(ROOT / "tests" / "scripts")])  # dask_worker, dask_stuck
 
 
 class Cluster:
@@ -66,7 +66,7 @@ class Cluster:
         local = self.folder / f"{name}-space"  # its working directory too: anything it writes lands here
         local.mkdir()
         args = ["worker", self.address, "--nthreads", str(nthreads), "--no-nanny", "--name", name]
-        env = {"PYTHONPATH": str(ROOT / "tests")} if plain else None  # the tests' preloads only
+        env = {"PYTHONPATH": str(ROOT / "tests" / "scripts")} if plain else None  # the tests' preloads only
         self.start(name, [*args, "--local-directory", str(local), *extra], env, cwd=local)
 
     def wait_for_workers(self, n: int) -> None:

@@ -14,7 +14,7 @@ import pytest
 
 from build_extension import ROOT, build, manifest_text, wheel_request
 
-HERE = Path(__file__).resolve().parent
+ROUNDTRIP = Path(__file__).resolve().parent / "scripts" / "extension_roundtrip.py"
 MANIFEST = tomllib.loads((ROOT / "blender_manifest.toml").read_text())
 PLATFORMS = ("manylinux_2_17_x86_64", "win_amd64", "macosx_11_0_arm64", "macosx_10_15_x86_64")
 PYTHON = f"{sys.version_info.major}.{sys.version_info.minor}"  # this Blender's: 3.11 up to 5.0, 3.13 from 5.1
@@ -61,9 +61,9 @@ def test_zips_hold_the_add_on_and_their_wheels_and_nothing_else(zips):
 
 
 def roundtrip(step: str, user: Path, *args: str) -> dict:
-    """Run one step of extension_roundtrip.py in a fresh process; its facts."""
+    """Run one step of tests/scripts/extension_roundtrip.py in a fresh process; its facts."""
     env = {**os.environ, "BLENDER_USER_RESOURCES": str(user)}
-    command = [sys.executable, str(HERE / "extension_roundtrip.py"), step, *args]
+    command = [sys.executable, str(ROUNDTRIP), step, *args]
     out = subprocess.run(command, capture_output=True, text=True, env=env, timeout=600)
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
     assert f"{step.upper()} OK" in out.stdout

@@ -824,7 +824,7 @@ def test_render_refuses_bad_scene_files_with_one_line_and_writes_nothing(tmp_pat
 
 # -- interrupted writes, killed inside the write ------------------------------------------------------------
 
-BLOCKING = Path(__file__).resolve().parent / "blocking_write.py"
+BLOCKING = Path(__file__).resolve().parent / "scripts" / "blocking_write.py"
 
 
 def render_shot(out: Path, size: tuple[int, int]) -> None:
@@ -840,7 +840,7 @@ def sigint_default() -> None:
 
 
 def stopped_in_write(out: Path, step: str, marker: Path) -> subprocess.Popen:
-    """A render.py child of the shot at 32 x 16, stopped at `step` of its commit (tests/blocking_write.py)."""
+    """A render.py child of the shot at 32 x 16, stopped at `step` of its commit (tests/scripts/blocking_write.py)."""
     args = ["--preset", "shadows", "--renderer", "reference", "--size", "32", "16", "--out", str(out)]
     child = subprocess.Popen(
         [sys.executable, str(BLOCKING), str(marker), step, str(RENDER), *args],

@@ -1,6 +1,6 @@
 """Run samples/render.py with its EXR and JSON commit stopped at one step, for a test to kill it there.
 
-    python tests/blocking_write.py MARKER STEP samples/render.py ARGS...
+    python tests/scripts/blocking_write.py MARKER STEP samples/render.py ARGS...
 
 STEP is "exr-written" (the EXR's temporary is complete, nothing renamed yet) or "exr-renamed" (the EXR is
 in place, its JSON not yet). There the child creates MARKER and waits until it is killed, so the test
@@ -13,7 +13,7 @@ import sys
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "samples"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "samples"))
 import lab
 
 lab.load()

@@ -62,7 +62,7 @@ def bindings() -> dict:
 
 
 def main(blend: Path, out: Path) -> None:
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "samples"))
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "samples"))
     import lab
 
     package = lab.load()
