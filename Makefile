@@ -18,10 +18,13 @@ demo: $(STAMP)
 test: $(STAMP) lint
 	$(PY) -m pytest
 
-# The stress suite at length: many more random scenes and models than `make test` draws (docs/conventions.md).
+# The stress suite at length: many more random scenes and models than `make test` draws (docs/testing.md).
+STRESS_TESTS := tests/test_light_group_edges.py tests/test_scene_edges.py tests/test_random_scenes.py \
+	tests/test_scene_gate.py tests/test_cli_fuzz.py tests/test_interrupted_writes.py \
+	tests/test_illumination_properties.py tests/test_describe.py tests/test_energy.py \
+	tests/test_cycles.py::test_every_deck_cell_stopped_by_noise_reaches_its_target
 stress: $(STAMP)
-	STRESS=1 $(PY) -m pytest -q tests/test_stress.py tests/test_model_properties.py tests/test_energy.py \
-		tests/test_cycles.py::test_every_deck_cell_stopped_by_noise_reaches_its_target
+	STRESS=1 $(PY) -m pytest -q $(STRESS_TESTS)
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .

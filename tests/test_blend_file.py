@@ -16,7 +16,7 @@ from illumination_lab.core import presets
 from illumination_lab.core.scene import Fog
 from illumination_lab.renderers.passes import render_passes
 from illumination_lab.renderers.result import Result
-from support import assert_within_bound, light_of, max_error, render_live
+from support.render import assert_within_bound, light_of, max_error, render_live
 
 SCRIPT = Path(__file__).resolve().parent / "scripts" / "blend_reopen.py"
 

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from illumination_lab.core import exr, presets, reference
+from illumination_lab.core.metrics import interior
 from illumination_lab.core.scene import Scene
-from support import interior
 
 SCRIPT = Path(__file__).resolve().parents[1] / "samples" / "render.py"
 

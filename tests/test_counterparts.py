@@ -10,7 +10,7 @@ from illumination_lab.core import metrics, presets, reference, reflection
 from illumination_lab.core.reflection import TERMS
 from illumination_lab.core.scene import with_setting
 from illumination_lab.renderers.registry import RENDERERS
-from support import assert_exact_in_cycles
+from support.cycles import assert_exact_in_cycles, away_from_silhouettes, supersampled_reference
 
 SIZE = (128, 64)
 
@@ -79,15 +79,13 @@ def test_the_matched_glossy_path_converges_to_the_local_model(bpy):
     """Issue 21's case: `ggx-vs-beckmann` against the pixel-averaged local model. Ambient seen as light
     was a bias (RMSE 0.012, mean +0.005 at 256 samples) that no sample count removed; noise alone falls
     at least as 1/sqrt(spp), so 16x the samples must at least halve the error (measured about 1/10)."""
-    from test_cycles import interior, supersampled_reference
-
     desc = presets.get("ggx-vs-beckmann").scene((96, 48))
     desc.options.saturation = "none"  # clamping a pixel's mean is not the mean of clamped samples
     ref = supersampled_reference(desc)
     rmse = {}
     for spp in (16, 256):
         result = RENDERERS["cycles-matched"].run(desc, spp=spp)
-        rmse[spp] = metrics.errors(result.rgba, ref, interior(result, desc))["rmse"]
+        rmse[spp] = metrics.errors(result.rgba, ref, away_from_silhouettes(result, desc))["rmse"]
     assert rmse[256] < 0.5 * rmse[16], rmse
 
 

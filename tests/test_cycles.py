@@ -1,7 +1,6 @@
 """The Cycles path: term-matched lights and BSDFs reproduce the local model's terms, and converge to it."""
 
 import math
-import os
 
 import numpy as np
 import pytest
@@ -11,26 +10,10 @@ from illumination_lab.core.reflection import phong
 from illumination_lab.core.scene import Light
 from illumination_lab.renderers import cycles, cycles_settings, eevee
 from illumination_lab.renderers.registry import RENDERERS
-
-STRESS = bool(os.environ.get("STRESS"))
+from support.cycles import away_from_silhouettes, supersampled_reference
+from support.stress import STRESS
 
 SIZE = (128, 64)
-
-
-def supersampled_reference(desc, n: int = 8) -> np.ndarray:
-    """The local model averaged over each pixel (an n x n grid of sub-pixel samples), as Cycles averages
-    its samples over the pixel: render n times larger and average n x n blocks (premultiplied alpha)."""
-    w, h = desc.camera.resolution
-    big = type(desc)(
-        **{**desc.__dict__, "camera": type(desc.camera)(**{**desc.camera.__dict__, "resolution": (w * n, h * n)})}
-    )
-    img = reference.render(big)
-    img[..., :3] *= img[..., 3:]
-    return img.reshape(h, n, w, n, 4).mean(axis=(1, 3))
-
-
-def interior(result, desc):
-    return metrics.away_from_edges(result.passes["index"], reference.geometry(desc)["index"], band=2)
 
 
 @pytest.mark.parametrize(
@@ -51,7 +34,7 @@ def test_one_sample_reproduces_the_diffuse_term_exactly(bpy, kind, extra):
     desc.options.attenuation = True
     result = RENDERERS["cycles-matched"].run(desc, spp=1)
     ref = reference.render(desc)
-    m = metrics.errors(result.rgba, ref, interior(result, desc))
+    m = metrics.errors(result.rgba, ref, away_from_silhouettes(result, desc))
     assert m["pixels"] > 1500
     assert m["max_abs"] < 3e-4  # Cycles' one sample sits 0.0005 px off centre: the gradient times that
 
@@ -65,7 +48,7 @@ def test_term_matched_cycles_converges_to_the_local_model(bpy, name):
     rmse = {}
     for spp in (4, 16, 64):
         result = RENDERERS["cycles-matched"].run(desc, spp=spp)
-        rmse[spp] = metrics.errors(result.rgba, ref, interior(result, desc))["rmse"]
+        rmse[spp] = metrics.errors(result.rgba, ref, away_from_silhouettes(result, desc))["rmse"]
     assert rmse[16] < 0.005  # the stated sample count
     for lo, hi in ((4, 16), (16, 64)):  # 4x the samples: at most 1/2 the error (MC), measured about 1/4
         assert 0.1 < rmse[hi] / rmse[lo] < 0.55, rmse
@@ -176,7 +159,7 @@ def node_types(block) -> list[tuple[str, str]]:
 def test_specialised_graph_drops_what_the_material_does_not_use(bpy):
     """k_s = 0 and no fog: the constant graph has no highlight (POWER) and no fog (Camera Data, Mix)
     nodes, while the live group keeps them all, and both render the same image to 1e-6."""
-    from support import render_live
+    from support.render import render_live
 
     desc = presets.get("diffuse-kd").scene(SIZE)
     render_live(desc)
@@ -208,7 +191,7 @@ def test_a_spot_that_cannot_reach_an_object_adds_no_nodes_to_its_material(bpy):
 
 @pytest.mark.parametrize("name", ["rgb", "fog", "multi-light", "shadows", "saturation-normalize"])
 def test_the_nodes_renderer_equals_the_live_groups(bpy, name):
-    from support import render_live
+    from support.render import render_live
 
     desc = presets.get(name).scene(SIZE)
     # On the same points. Exact spheres are not quite: a constant graph intersects the description's

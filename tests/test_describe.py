@@ -4,7 +4,6 @@ units in the last place of their own size) and everything else exactly."""
 
 import copy
 import math
-import os
 
 import numpy as np
 import pytest
@@ -14,7 +13,8 @@ from illumination_lab.addon import build
 from illumination_lab.addon.describe import describe
 from illumination_lab.core import presets
 from illumination_lab.core.scene import Light, Scene
-from support import descriptions
+from support.strategies import descriptions
+from support.stress import STRESS
 
 ULPS = 4  # float32 rounding of a value, and of the few float32 steps Blender takes between a setting and its RNA
 EPS32 = 2.0**-23
@@ -79,7 +79,7 @@ def test_every_preset_reads_back_as_built(bpy, name):
 
 
 @settings(
-    max_examples=1000 if os.environ.get("STRESS") else 100,
+    max_examples=1000 if STRESS else 100,
     derandomize=True,
     deadline=None,
     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],

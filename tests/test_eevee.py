@@ -4,7 +4,7 @@ import numpy as np
 
 from illumination_lab.addon import build
 from illumination_lab.core import exr, presets
-from support import render_live
+from support.render import render_live
 
 # EEVEE writes half floats (a step of 4.9e-4 just below 1) and samples the pixel differently: the
 # bound leaves room for both at highlight edges; the mean shows the bulk agrees far better.

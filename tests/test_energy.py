@@ -4,7 +4,6 @@ white furnace equal to it for the exact counterparts, within its stated noise; a
 traced to its cause, by hand."""
 
 import math
-import os
 
 import numpy as np
 import pytest
@@ -13,6 +12,7 @@ from illumination_lab.core import energy, presets, reference
 from illumination_lab.core.camera import view_vectors
 from illumination_lab.core.reflection import MODELS
 from illumination_lab.core.scene import Material
+from support.stress import STRESS
 
 FAST = (64, 128)  # the furnace tests' quadrature nodes: the stated error says what they cost
 
@@ -159,7 +159,6 @@ def test_s11_saturation_is_traced_to_its_cause():
     assert sum(r["model"] for r in records) == 0 and sum(r["over"] for r in records) > 0
 
 
-STRESS = bool(os.environ.get("STRESS"))
 WIDTHS = {"n": (1.0, 5.0, 20.0, 100.0, 1000.0), "roughness": (0.2, 0.4, 0.7, 1.0), "ward_alpha": (0.1, 0.3, 0.6)}
 WIDTHS |= {"sigma": (0.3, 0.6, 1.2), "diffuse_roughness": (0.25, 0.5, 1.0)}
 GAIN = {"blinn-phong-normalized": 1.076, "phong": 2.0, "blinn-phong": 8.0}  # documented gains; the rest: 1.01

@@ -11,45 +11,17 @@ import numpy as np
 import pytest
 
 from illumination_lab.addon import build
-from illumination_lab.core import bounds, presets, proxy, reference
+from illumination_lab.core import presets, proxy, reference
 from illumination_lab.core.metrics import away_from_edges
 from illumination_lab.core.polymesh import uv_sphere
 from illumination_lab.core.scene import Camera, Light, Material, Object, Options, Scene
 from illumination_lab.renderers.emission import render_nodes
-from support import assert_within_bound, check_primitives, max_error
+from support.exact_spheres import check_exact, check_primitives
+from support.render import assert_within_bound, max_error
 
 SIZE = (160, 160)
 SPHERE_PRESETS = [n for n, p in presets.PRESETS.items() if any(o.shape == "sphere" for o in p.scene((8, 8)).objects)]
 TESSELLATION_BOUND = 1.5e-3  # 256 x 128 segment spheres vs exact spheres, one pixel in from every edge
-
-
-def check_exact(result) -> dict:
-    """Assert the render shows the analytic reference: coverage and object at every pixel whose float32
-    hit is certain (but where either shows a sphere left tessellated), every value on an exact sphere
-    inside its derived bound, every other covered pixel inside the passes bound. Returns the figures the
-    docs report."""
-    desc = result.scene
-    bound, bounded, uncertain = bounds.exact_spheres_bound(desc)
-    expected = reference.geometry(desc)["index"]
-    shown = np.where(result.rgba[..., 3] > 0, result.passes["index"], -1)
-    exact = proxy.exact_materials(desc)
-    meshes = [k for k, ob in enumerate(desc.objects) if ob.shape != "plane" and ob.material not in exact]
-    differ = (shown != expected) & ~uncertain & ~np.isin(shown, meshes) & ~np.isin(expected, meshes)
-    assert not differ.any(), f"{int(differ.sum())} pixels show another object than the reference, first at " + str(
-        tuple(np.argwhere(differ)[0][::-1])
-    )
-    assert bounded.any()
-    rgb = result.rgba[..., :3].astype(float)
-    outside = ((rgb < bound.lo) | (rgb > bound.hi)) & (bounded & (shown == expected))[..., None]
-    if outside.any():
-        y, x, c = np.argwhere(outside)[0]
-        raise AssertionError(
-            f"{int(outside.sum())} values outside the exact spheres' bound; first at pixel ({x}, {y}) channel {c}: "
-            f"{rgb[y, x, c]!r} not in [{bound.lo[y, x, c]!r}, {bound.hi[y, x, c]!r}]"
-        )
-    assert_within_bound(result)  # and every pixel, planes included, on its own points (the AOVs for spheres)
-    analytic = reference.render(desc)
-    return {"uncertain": int(uncertain.sum()), "error": max_error(result.rgba, analytic, bounded & ~uncertain)}
 
 
 @pytest.mark.parametrize("graphs", ["constant", "live"])

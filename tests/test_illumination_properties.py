@@ -8,7 +8,6 @@ normals; the run is derandomised so a failure reproduces. STRESS=1 draws 5000 ex
 """
 
 import math
-import os
 
 import numpy as np
 import pytest
@@ -17,7 +16,8 @@ from hypothesis import strategies as st
 
 from illumination_lab.core import illumination, vectors
 from illumination_lab.core.scene import Fog, Light, Material, Options
-from support import colour, material_strategy, unit
+from support.strategies import colour, material_strategy, unit
+from support.stress import STRESS
 
 coord = st.floats(-5.0, 5.0)
 vec = st.tuples(coord, coord, coord)
@@ -90,7 +90,7 @@ fogs = st.builds(
 terms = st.fixed_dictionaries({t: st.booleans() for t in ("ambient", "diffuse", "specular", "attenuation")})
 
 
-@settings(max_examples=5000 if os.environ.get("STRESS") else 500, derandomize=True, deadline=None)
+@settings(max_examples=5000 if STRESS else 500, derandomize=True, deadline=None)
 @given(P=vec, N=vec, V=vec, Z=st.floats(0.0, 40.0), m=materials, lights=lights, ambient=colour, fog=fogs, t=terms)
 def test_numpy_model_equals_the_scalar_transcription(P, N, V, Z, m, lights, ambient, fog, t):
     options = Options(intrinsic=False, saturation="none", **t)
@@ -108,7 +108,7 @@ def test_numpy_model_equals_the_scalar_transcription(P, N, V, Z, m, lights, ambi
 # the image maximum to exactly 1. Float64 rounding may break monotonicity by an ulp or so (fog blends
 # I + S (I_B - I)): ROUNDING allows for it.
 
-EXAMPLES = 5000 if os.environ.get("STRESS") else 300
+EXAMPLES = 5000 if STRESS else 300
 ROUNDING = 1e-12
 POINTS = 10
 

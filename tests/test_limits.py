@@ -18,14 +18,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_exact_spheres import check_exact
 
 from illumination_lab.core import bounds, exr, presets, proxy, reference
 from illumination_lab.core.metrics import away_from_edges
 from illumination_lab.core.scene import Light, Material, Object, Options, Scene
 from illumination_lab.renderers.emission import render_nodes
 from illumination_lab.renderers.registry import CannotRender
-from support import assert_within_bound
+from support.exact_spheres import check_exact
+from support.render import assert_within_bound
 
 RENDER = Path(__file__).resolve().parents[1] / "samples" / "render.py"
 KINDS = ("point", "spot", "directional")

@@ -12,7 +12,7 @@ from illumination_lab.core import lobes, presets
 from illumination_lab.core.lobes import Lobe
 from illumination_lab.core.reflection import MODELS
 from illumination_lab.core.reflection.directions import Directions
-from support import TILT
+from support.directions import TILT
 
 N = TILT @ np.array([0.0, 0.0, 1.0])
 T = TILT @ np.array([1.0, 0.0, 0.0])  # the plane of incidence is T-N: L lies in it

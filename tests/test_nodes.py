@@ -14,7 +14,7 @@ from illumination_lab.nodes import groups
 from illumination_lab.nodes.drivers import SCALE
 from illumination_lab.nodes.material import ILLUMINATION_NODE, illumination_node
 from illumination_lab.renderers import passes as passes_module
-from support import (
+from support.render import (
     NODE_PATHS,
     assert_within_bound,
     in_order_of,
@@ -80,14 +80,14 @@ def test_t1_reads_ia_ka_on_every_covered_pixel(bpy):
 # the vertex (0, -1, 0) where N = V = (0, -1, 0) and Z = 9. With the light at (2, -2, 2):
 # L = (2, -1, 2)/3, N.L = 1/3, R = (-2, -1, -2)/3, R.V = 1/3, d = 3 (docs/lecture.md S4-S7 by hand).
 # Cycles' one sample sits 0.0005 px off the pixel centre (measured); a narrow field of view makes that
-# 3e-6 scene units, so the probe reads the hand value to float precision.
+# 3e-6 scene units, so the centre pixel reads the hand value to float precision.
 CENTRE = (32, 32)
-PROBE_FOV = 2.0 * np.arctan(0.02)
+NARROW_FOV = 2.0 * np.arctan(0.02)
 
 
-def probe_scene(terms: set[str], light: Light, material: Material, fog=None) -> Scene:
+def hand_value_scene(terms: set[str], light: Light, material: Material, fog=None) -> Scene:
     desc = Scene(
-        camera=Camera(matrix_world=presets.front_camera((65, 65)).matrix_world, fov_x=PROBE_FOV, resolution=(65, 65)),
+        camera=Camera(matrix_world=presets.front_camera((65, 65)).matrix_world, fov_x=NARROW_FOV, resolution=(65, 65)),
         objects=[Object(name="S", material="m")],
         materials={"m": material},
         lights=[light],
@@ -113,7 +113,7 @@ HAND = {
 
 @pytest.mark.parametrize("term", list(HAND))
 def test_each_term_alone_matches_the_hand_value(bpy, term):
-    result = render_live(probe_scene({term}, SLIDE_LIGHT, MATERIAL))
+    result = render_live(hand_value_scene({term}, SLIDE_LIGHT, MATERIAL))
     np.testing.assert_allclose(result.rgba[CENTRE][:3], HAND[term], atol=1e-5, rtol=0)
 
 
@@ -121,14 +121,14 @@ def test_each_term_alone_matches_the_hand_value(bpy, term):
 def test_attenuation_alone_matches_the_hand_value(bpy, c, f_at):
     """S7 at d = 3: f_at = min(1/(c1 + 3 c2 + 9 c3), 1), scaling the diffuse term."""
     light = Light(name="L", location=(2.0, -2.0, 2.0), color=(0.9, 0.9, 0.9), c1=c[0], c2=c[1], c3=c[2])
-    result = render_live(probe_scene({"diffuse", "attenuation"}, light, MATERIAL))
+    result = render_live(hand_value_scene({"diffuse", "attenuation"}, light, MATERIAL))
     np.testing.assert_allclose(result.rgba[CENTRE][:3], np.array(HAND["diffuse"]) * f_at, atol=1e-5, rtol=0)
 
 
 def test_point_facing_the_light_gets_full_diffuse_and_highlight(bpy):
     """A light on the view axis at (0, -3, 0): N.L = R.V = 1 at the centre pixel, d = 2."""
     light = Light(name="L", location=(0.0, -3.0, 0.0), color=(0.9, 0.9, 0.9))
-    result = render_live(probe_scene({"diffuse", "specular"}, light, MATERIAL))
+    result = render_live(hand_value_scene({"diffuse", "specular"}, light, MATERIAL))
     expected = 0.9 * (0.6 * np.array([1.0, 0.5, 0.25]) + 0.9 * np.array([0.5, 1.0, 1.0]))
     np.testing.assert_allclose(result.rgba[CENTRE][:3], expected, atol=1e-5, rtol=0)
 
@@ -136,7 +136,7 @@ def test_point_facing_the_light_gets_full_diffuse_and_highlight(bpy):
 def test_fog_alone_matches_the_hand_value(bpy):
     """S8 at Z = 9 with Z_A = 5, Z_B = 13, S_A = 0.2, S_B = 0.6: S = 0.4, I' = 0.6 I + 0.4 I_B."""
     fog = Fog(enabled=True, z_a=5.0, z_b=13.0, s_a=0.2, s_b=0.6, color=(0.1, 0.2, 0.3))
-    result = render_live(probe_scene({"ambient"}, SLIDE_LIGHT, MATERIAL, fog))
+    result = render_live(hand_value_scene({"ambient"}, SLIDE_LIGHT, MATERIAL, fog))
     expected = 0.6 * np.array(HAND["ambient"]) + 0.4 * np.array([0.1, 0.2, 0.3])
     np.testing.assert_allclose(result.rgba[CENTRE][:3], expected, atol=1e-5, rtol=0)
 

@@ -6,11 +6,11 @@ import os
 from pathlib import Path
 
 import pytest
-from recording import context, draw
 
 from illumination_lab.addon import build, preferences
 from illumination_lab.operators import view
 from illumination_lab.renderers.registry import RENDERERS
+from support.layout import context, draw
 
 
 @pytest.fixture

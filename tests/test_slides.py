@@ -7,7 +7,7 @@ from illumination_lab.addon import build
 from illumination_lab.core import illumination, polymesh, presets, reference, vectors
 from illumination_lab.core.camera import frame
 from illumination_lab.core.scene import Scene
-from support import max_error, render_live
+from support.render import max_error, render_live
 
 SIZE = (256, 128)
 
@@ -53,7 +53,7 @@ def test_attenuation_clamps_near_and_divides_far(bpy):
 
 
 def test_fog_moves_the_far_sphere_towards_ib_by_its_s(bpy):
-    """F2: I' = (1 - S) I + S I_B at a probed pixel of each sphere, S from its depth (S8)."""
+    """F2: I' = (1 - S) I + S I_B at one pixel of each sphere, S from its depth (S8)."""
     fogged, clear = presets.get("fog").scene(SIZE), presets.get("fog-off").scene(SIZE)
     for desc in (fogged, clear):
         desc.options.saturation = "none"  # the relation holds before the device clamp

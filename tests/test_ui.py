@@ -6,7 +6,6 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from recording import context, draw
 
 from illumination_lab.addon import build, preferences
 from illumination_lab.core import parameters, presets, reference
@@ -14,6 +13,7 @@ from illumination_lab.nodes.material import read_material
 from illumination_lab.operators.view import render_view
 from illumination_lab.renderers.registry import RENDERERS
 from illumination_lab.ui import panels, registration
+from support.layout import context, draw
 
 # The slides' coefficients, the default models' parameters (Lambert has none, Phong its n), then ray tracing's.
 MATERIAL_LABELS = [

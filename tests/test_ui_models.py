@@ -184,9 +184,8 @@ def test_a_pixel_under_the_mouse_counts_from_the_top_left():
 
 
 def test_the_image_editors_panel_and_the_match_menu(bpy, out):
-    from recording import context, draw
-
     from illumination_lab.ui import panels
+    from support.layout import context, draw
 
     scene = lab(bpy, "rgb", active="Centre")
     ctx = context(scene, scene.objects["Centre"])

@@ -317,7 +317,7 @@ def test_polygon_mirrors_and_glass_trace_like_the_exact_spheres():
 
 def test_the_node_path_multisamples_f6_over_the_whole_pixel(bpy, antialias):
     """nodes --spp N: Cycles averages N samples over each pixel and converges to the tracer's 256-spp image."""
-    from support import render_live
+    from support.render import render_live
 
     desc, truth, band = antialias
     np.testing.assert_array_equal(render_live(desc, spp=1).rgba, render_live(desc).rgba)  # 1 spp: unchanged

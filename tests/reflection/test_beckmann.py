@@ -1,6 +1,6 @@
 """Beckmann Cook-Torrance (core/reflection/beckmann.py): the papers' formulas at hand-picked directions,
 its own edge cases, and Cycles' Metallic BSDF as Schlick times its lobe; the shared properties
-(reciprocity, energy, nodes against numpy, the exact Glossy counterpart) run in tests/test_model_harness.py."""
+(reciprocity, energy, nodes against numpy, the exact Glossy counterpart) run in tests/reflection/test_every_model.py."""
 
 import math
 
@@ -10,14 +10,9 @@ import pytest
 from illumination_lab.core.reflection import beckmann
 from illumination_lab.renderers.passes import render_passes
 from illumination_lab.renderers.registry import RENDERERS
-from support import (
-    RIM_LIGHT,
-    assert_exact_in_cycles,
-    direction,
-    factor,
-    metallic_instead_of_glossy,
-    three_spheres,
-)
+from support.cycles import assert_exact_in_cycles, metallic_instead_of_glossy
+from support.directions import direction
+from support.reflection_model import RIM_LIGHT, factor, three_spheres
 
 MODEL = beckmann.MODEL
 

@@ -11,19 +11,10 @@ from illumination_lab.core import presets, reflection
 from illumination_lab.core.energy import albedo
 from illumination_lab.core.reflection.translate import blinn_exponent
 from illumination_lab.renderers.registry import RENDERERS
-from support import (
-    COLOUR,
-    EDGES,
-    ERROR,
-    KS,
-    S,
-    assert_within_bound,
-    at,
-    in_plane,
-    probe_against_numpy,
-    render_live,
-    row,
-)
+from support.directions import in_plane
+from support.light_case import EDGES, KS, S, light_case_against_numpy
+from support.reflection_model import COLOUR, ERROR, at, row
+from support.render import assert_within_bound, render_live
 
 MODEL = reflection.MODELS["blinn-phong"]
 PHONG = reflection.MODELS["phong"]
@@ -70,7 +61,7 @@ def test_nodes_match_numpy_on_blenders_passes(bpy, graphs, ns):
 
 @pytest.mark.parametrize(("name", "N", "V", "position", "n"), EDGES, ids=[e[0] for e in EDGES])
 def test_edge_cases_are_the_same_in_nodes_and_numpy(bpy, name, N, V, position, n):
-    got, want = probe_against_numpy(bpy, "blinn-phong", N, V, position, n)
+    got, want = light_case_against_numpy(bpy, "blinn-phong", N, V, position, n)
     if name.startswith(("N.H = 1", "L = V = N")):  # H = N: the highlight's peak, k_s exactly whatever n
         np.testing.assert_array_equal(want, KS)
     if name == "L = -V: H is zero, n = 5":

@@ -2,7 +2,7 @@
 Rendering), entering as pi f (N.L): hand values from the formula, the directional albedo (which the
 approximate normalisation lets exceed 1), the node graphs against numpy on Blender's passes at its own
 exponents, the edge cases and the Cycles counterpart; the shared properties run in
-tests/test_model_harness.py."""
+tests/reflection/test_every_model.py."""
 
 import itertools
 import math
@@ -14,19 +14,10 @@ from illumination_lab.core import reflection
 from illumination_lab.core.energy import albedo
 from illumination_lab.core.reflection.directions import Directions
 from illumination_lab.renderers.registry import RENDERERS
-from support import (
-    COLOUR,
-    EDGES,
-    ERROR,
-    KS,
-    S,
-    assert_within_bound,
-    at,
-    in_plane,
-    probe_against_numpy,
-    render_live,
-    row,
-)
+from support.directions import in_plane
+from support.light_case import EDGES, KS, S, light_case_against_numpy
+from support.reflection_model import COLOUR, ERROR, at, row
+from support.render import assert_within_bound, render_live
 
 MODEL = reflection.MODELS["blinn-phong-normalized"]
 
@@ -110,7 +101,7 @@ def test_nodes_match_numpy_on_blenders_passes(bpy, graphs, ns):
 
 @pytest.mark.parametrize(("name", "N", "V", "position", "n"), EDGES, ids=[e[0] for e in EDGES])
 def test_edge_cases_are_the_same_in_nodes_and_numpy(bpy, name, N, V, position, n):
-    got, want = probe_against_numpy(bpy, "blinn-phong-normalized", N, V, position, n)
+    got, want = light_case_against_numpy(bpy, "blinn-phong-normalized", N, V, position, n)
     if name.startswith(("L = -V", "N.V < 0")):  # V below the surface: outside the BRDF's domain
         assert not want.any() and not got.any()
     if name == "N.H = 1 at the pole, n = 1e6":  # L = V = N: (n + 8) / 8 k_s, the power exactly 1

@@ -3,7 +3,7 @@
 as the model declares them (base.ReflectionModel `reciprocal`, `bounded`: checked either way, so a wrong
 claim fails), the conventions' edge cases every model keeps (docs/conventions.md), the node graphs against
 numpy within the derived bound, and the Cycles counterpart it declares. Each model's own file,
-tests/test_model_*.py, keeps what is specific to it: its paper's values, its own edge cases, its presets."""
+tests/reflection/test_*.py, keeps what is specific to it: its paper's values, its own edge cases, its presets."""
 
 import math
 
@@ -14,7 +14,10 @@ from illumination_lab.core import presets, reflection
 from illumination_lab.core.energy import albedo_and_error
 from illumination_lab.core.scene import Scene
 from illumination_lab.renderers.registry import RENDERERS
-from support import assert_exact_in_cycles, assert_within_bound, direction, factor
+from support.cycles import assert_exact_in_cycles
+from support.directions import direction
+from support.reflection_model import factor
+from support.render import assert_within_bound
 
 NAMES = list(reflection.MODELS)  # the built-in models (a test's own registers after collection)
 VIEWS = (0.0, 0.5, 1.0, 1.3, 1.5, 1.569)  # theta_v, radians: the energy test's view angles, to 89.9 degrees

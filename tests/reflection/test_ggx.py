@@ -1,6 +1,6 @@
 """GGX Cook-Torrance (core/reflection/ggx.py): the papers' formulas at hand-picked directions, its own edge
 cases, Cycles' Metallic BSDF as Schlick times its lobe, and its preset's tails; the shared properties
-(reciprocity, energy, nodes against numpy, the exact Glossy counterpart) run in tests/test_model_harness.py."""
+(reciprocity, energy, nodes against numpy, the exact Glossy counterpart) run in tests/reflection/test_every_model.py."""
 
 import math
 
@@ -12,14 +12,9 @@ from illumination_lab.core.energy import albedo_and_error
 from illumination_lab.core.reflection import ggx, lambert
 from illumination_lab.renderers.passes import render_passes
 from illumination_lab.renderers.registry import RENDERERS
-from support import (
-    RIM_LIGHT,
-    assert_exact_in_cycles,
-    direction,
-    factor,
-    metallic_instead_of_glossy,
-    three_spheres,
-)
+from support.cycles import assert_exact_in_cycles, metallic_instead_of_glossy
+from support.directions import direction
+from support.reflection_model import RIM_LIGHT, factor, three_spheres
 
 MODEL = ggx.MODEL
 

@@ -17,7 +17,7 @@ from illumination_lab.core.reflection import translate
 from illumination_lab.core.reflection.base import Counterpart, ReflectionModel, SphereRow, Width
 from illumination_lab.core.scene import Material, Scene, SceneError
 from illumination_lab.renderers.registry import RENDERERS
-from support import assert_within_bound, render_live
+from support.render import assert_within_bound, render_live
 
 # The test's own model, w (R.V)^m on the lit side, Phong's lobe scaled: two parameters of its own, and the
 # width of (R.V)^m declared as Phong's is (the closed-form maps' own functions), a header and the last rung.
@@ -174,7 +174,7 @@ def test_the_panel_switches_a_materials_model_and_the_render_follows(bpy, regist
     Phong: the group's sockets are numbered apart from the old one's)."""
     from illumination_lab.addon import build
     from illumination_lab.nodes.material import illumination_node, read_material
-    from support import render_nodes_in_place
+    from support.render import render_nodes_in_place
 
     first = render_live(presets.get(preset).scene((96, 48)))
     scene = build.lab_scene()
@@ -259,11 +259,10 @@ def test_the_energy_audit_reads_the_new_models_albedo(registered):
 def test_match_with_model_offers_and_fits_the_new_model(bpy, registered, tmp_path, monkeypatch):
     """The Match menu lists it; the operator gives the active material (T5's left: k_s 0.4 (R.V)^5) the
     width m = 5 and the k_s of the same lobe, k_s w = 0.4 at w = 1/2: k_s = 0.8."""
-    from recording import context, draw
-
     from illumination_lab.addon import build, preferences
     from illumination_lab.nodes.material import read_material
     from illumination_lab.ui import panels
+    from support.layout import context, draw
 
     monkeypatch.setattr(preferences, "output_folder", lambda context=None: tmp_path)
     bpy.ops.illumination_lab.build_slide_scene(preset="phong-ks", width=64, height=32)

@@ -1,7 +1,7 @@
 """Oren-Nayar as published (core/reflection/oren_nayar.py): the paper's formula in its own angles, worked
 out here, at configurations covering every branch; sigma = 0 is Lambert exactly, in numpy and in the
 rendered node graphs; the energy it loses, reported; and its Cycles counterpart, exact at sigma = 0 and
-brighter above. The shared properties run in tests/test_model_harness.py."""
+brighter above. The shared properties run in tests/reflection/test_every_model.py."""
 
 import math
 
@@ -13,13 +13,9 @@ from illumination_lab.core.energy import albedo_and_error
 from illumination_lab.core.reflection import lambert, oren_nayar
 from illumination_lab.core.scene import Scene
 from illumination_lab.renderers.registry import RENDERERS
-from support import (
-    CONFIGURATIONS,
-    DEG,
-    random_directions,
-    render_live,
-)
-from support import directions_at as directions
+from support.directions import CONFIGURATIONS, DEG, random_directions
+from support.directions import directions_at as directions
+from support.render import render_live
 
 MODEL = oren_nayar.MODEL
 

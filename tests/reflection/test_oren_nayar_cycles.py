@@ -2,7 +2,7 @@
 the papers' formulas (Fujii's improved Oren-Nayar, EON's multiple scattering with the exact E_FON), worked
 out here in their own angles; Lambert below r = 1e-5; directional albedo within 1 % of 1 for white (energy
 preserving); Cycles' own Diffuse BSDF equal to it within the bound derived for the term-matched path;
-EEVEE's finding. The shared properties run in tests/test_model_harness.py."""
+EEVEE's finding. The shared properties run in tests/reflection/test_every_model.py."""
 
 import math
 
@@ -15,8 +15,8 @@ from illumination_lab.core.reflection import lambert, oren_nayar_cycles
 from illumination_lab.core.scene import Scene
 from illumination_lab.renderers import eevee
 from illumination_lab.renderers.registry import RENDERERS
-from support import CONFIGURATIONS, DEG, random_directions
-from support import directions_at as directions
+from support.directions import CONFIGURATIONS, DEG, random_directions
+from support.directions import directions_at as directions
 
 MODEL = oren_nayar_cycles.MODEL
 CONSTANT1 = 0.5 - 2.0 / (3.0 * math.pi)  # EON's constant1_FON

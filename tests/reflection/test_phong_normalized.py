@@ -1,7 +1,7 @@
 """The energy-normalised Phong BRDF f = (n + 2) / (2 pi) (R.V)^n (Lafortune and Willems 1994; Lewis 1994),
 entering as pi f (N.L): hand values from the formula, the directional albedo, the node graphs against
 numpy on Blender's passes at its own exponents, the edge cases and the Cycles counterpart; the shared
-properties run in tests/test_model_harness.py."""
+properties run in tests/reflection/test_every_model.py."""
 
 import itertools
 import math
@@ -14,7 +14,10 @@ from illumination_lab.core.energy import albedo
 from illumination_lab.core.reflection.directions import Directions
 from illumination_lab.core.reflection.translate import blinn_exponent
 from illumination_lab.renderers.registry import RENDERERS
-from support import COLOUR, EDGES, ERROR, S, assert_within_bound, at, in_plane, probe_against_numpy, render_live, row
+from support.directions import in_plane
+from support.light_case import EDGES, S, light_case_against_numpy
+from support.reflection_model import COLOUR, ERROR, at, row
+from support.render import assert_within_bound, render_live
 
 MODEL = reflection.MODELS["phong-normalized"]
 
@@ -87,13 +90,13 @@ def test_nodes_match_numpy_on_blenders_passes(bpy, graphs, ns):
 
 @pytest.mark.parametrize(("name", "N", "V", "position", "n"), EDGES, ids=[e[0] for e in EDGES])
 def test_edge_cases_are_the_same_in_nodes_and_numpy(bpy, name, N, V, position, n):
-    got, want = probe_against_numpy(bpy, "phong-normalized", N, V, position, n)
+    got, want = light_case_against_numpy(bpy, "phong-normalized", N, V, position, n)
     if name.startswith(("L = -V", "N.V < 0")):  # V below the surface: outside the BRDF's domain
         assert not want.any() and not got.any()
 
 
 def test_counterpart_is_beckmann_at_the_blinn_exponent_of_phongs_width():
-    """n' = blinn_exponent(n) (tests/test_model_blinn_phong.py checks it gives Phong's half-width), then
+    """n' = blinn_exponent(n) (tests/reflection/test_blinn_phong.py checks it gives Phong's half-width), then
     alpha = sqrt(2 / (n' + 2)) as for Blinn's (N.H)^n'; Cycles squares roughness into alpha."""
     c = MODEL.counterpart
     assert (c.node, c.scatters, c.settings, c.exact) == (

@@ -15,7 +15,9 @@ from illumination_lab.core.interval import Interval
 from illumination_lab.core.reflection import toon
 from illumination_lab.core.scene import Scene
 from illumination_lab.renderers.registry import RENDERERS
-from support import assert_within_bound, direction, factor, render_live
+from support.directions import direction
+from support.reflection_model import factor
+from support.render import assert_within_bound, render_live
 
 DIFFUSE, GLOSSY = toon.DIFFUSE, toon.GLOSSY
 
