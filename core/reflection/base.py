@@ -128,6 +128,7 @@ class ReflectionModel:
     presets: tuple[SphereRow, ...] = ()
     width: Width | None = None  # a specular model whose highlight has a width to match
     showcase: Showcase | None = None  # what the doc pictures show of it; None: nothing
-    # What its term claims as a BRDF's pi f (N.L) (tests/test_model_harness.py checks both either way):
+    # What its term claims as a BRDF's pi f (N.L) (tests/reflection/test_every_model.py checks both,
+    # either way):
     reciprocal: bool = True  # f(L, V) = f(V, L); the slides' (R.V)^n and (N.H)^n, without N.L, are not
     bounded: bool = True  # its directional albedo stays at most 1 over its parameters' range

@@ -7,7 +7,8 @@ reciprocal (H is symmetric in L and V). (n + 8) / (8 pi) is an approximation: th
 normal incidence is (n + 2)(n + 4) / (8 pi (n + 2^(-n/2))) (Giesen 2009), so its directional albedo at
 normal incidence is (n + 8)(n + 2^(-n/2)) / ((n + 2)(n + 4)): 1 at n = 0 (Lambert's f = 1 / pi), up to
 1.075 at n = 8.8, above pbrt's 1.01 for 0.37 < n < 190, and 1 + 2 / n as n grows; off normal incidence it
-is less (tests/test_model_blinn_phong_normalized.py integrates it). Kept as Real-Time Rendering writes it.
+is less (tests/reflection/test_blinn_phong_normalized.py integrates it). Kept as Real-Time Rendering
+writes it.
 
 Cycles' counterpart is the Beckmann lobe Walter et al. (2007) match to (N.H)^n, alpha = sqrt(2 / (n + 2)).
 """

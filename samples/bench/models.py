@@ -66,7 +66,8 @@ GRAZING = 0.05  # N.V below which Cycles' bump map correction may lift a glossy 
 def error(result, ref, mask) -> dict:
     """Against the numpy image `ref` on `mask`, and against the local model on the render's own points and
     normals where N.V >= GRAZING: there Cycles leaves a glossy normal as the Normal pass has it (its
-    ensure_valid_specular_reflection acts below N.V ~ 0.035 on 256-segment spheres; tests/brdf_support.py)."""
+    ensure_valid_specular_reflection acts below N.V ~ 0.035 on 256-segment spheres;
+    tests/support/cycles.py)."""
     m = metrics.errors(result.rgba, ref, mask)
     p = result.passes
     P, N = p["Position"].astype(float), p["Normal"].astype(float)
