@@ -142,7 +142,7 @@ def test_the_cli_sets_a_model_and_a_parameter_per_material(tmp_path, registered)
     import sys
     from pathlib import Path
 
-    script = Path(__file__).resolve().parents[1] / "samples" / "render.py"
+    script = Path(__file__).resolve().parents[2] / "samples" / "render.py"
     out = tmp_path / "x.exr"
     base = [sys.executable, str(script), "--preset", "rgb", "--renderer", "reference", "--size", "32", "16"]
     ok = subprocess.run([*base, "--set", "left.n=3", "--set", "*.ks=0.25", "--out", str(out)], capture_output=True)
@@ -297,7 +297,7 @@ def test_the_slide_deck_takes_the_models_rows_where_they_name_their_place():
         reflection.unregister(THROWAWAY.name)
 
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 OWN = ("core/reflection", "tests", "docs")  # the models' own files, and what tests and documents them
 # A model's name as a string literal anywhere else, and why it is not a model key.
 NOT_MODELS = {
