@@ -17,7 +17,7 @@ from illumination_lab.core.reflection import translate
 from illumination_lab.core.reflection.base import Counterpart, ReflectionModel, SphereRow, Width
 from illumination_lab.core.scene import Material, Scene, SceneError
 from illumination_lab.renderers.registry import RENDERERS
-from support import assert_within_bound, render_live
+from support.render import assert_within_bound, render_live
 
 # The test's own model, w (R.V)^m on the lit side, Phong's lobe scaled: two parameters of its own, and the
 # width of (R.V)^m declared as Phong's is (the closed-form maps' own functions), a header and the last rung.
@@ -142,7 +142,7 @@ def test_the_cli_sets_a_model_and_a_parameter_per_material(tmp_path, registered)
     import sys
     from pathlib import Path
 
-    script = Path(__file__).resolve().parents[1] / "samples" / "render.py"
+    script = Path(__file__).resolve().parents[2] / "samples" / "render.py"
     out = tmp_path / "x.exr"
     base = [sys.executable, str(script), "--preset", "rgb", "--renderer", "reference", "--size", "32", "16"]
     ok = subprocess.run([*base, "--set", "left.n=3", "--set", "*.ks=0.25", "--out", str(out)], capture_output=True)
@@ -174,7 +174,7 @@ def test_the_panel_switches_a_materials_model_and_the_render_follows(bpy, regist
     Phong: the group's sockets are numbered apart from the old one's)."""
     from illumination_lab.addon import build
     from illumination_lab.nodes.material import illumination_node, read_material
-    from support import render_nodes_in_place
+    from support.render import render_nodes_in_place
 
     first = render_live(presets.get(preset).scene((96, 48)))
     scene = build.lab_scene()
@@ -259,11 +259,10 @@ def test_the_energy_audit_reads_the_new_models_albedo(registered):
 def test_match_with_model_offers_and_fits_the_new_model(bpy, registered, tmp_path, monkeypatch):
     """The Match menu lists it; the operator gives the active material (T5's left: k_s 0.4 (R.V)^5) the
     width m = 5 and the k_s of the same lobe, k_s w = 0.4 at w = 1/2: k_s = 0.8."""
-    from recording import context, draw
-
     from illumination_lab.addon import build, preferences
     from illumination_lab.nodes.material import read_material
     from illumination_lab.ui import panels
+    from support.layout import context, draw
 
     monkeypatch.setattr(preferences, "output_folder", lambda context=None: tmp_path)
     bpy.ops.illumination_lab.build_slide_scene(preset="phong-ks", width=64, height=32)
@@ -298,7 +297,7 @@ def test_the_slide_deck_takes_the_models_rows_where_they_name_their_place():
         reflection.unregister(THROWAWAY.name)
 
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 OWN = ("core/reflection", "tests", "docs")  # the models' own files, and what tests and documents them
 # A model's name as a string literal anywhere else, and why it is not a model key.
 NOT_MODELS = {

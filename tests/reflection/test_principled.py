@@ -15,7 +15,8 @@ from illumination_lab.core.reflection import MODELS, ggx
 from illumination_lab.core.reflection import principled_tables as tables
 from illumination_lab.core.scene import Scene
 from illumination_lab.renderers.registry import RENDERERS
-from support import assert_within_bound, random_directions
+from support.directions import random_directions
+from support.render import assert_within_bound
 
 PARAMS = {
     "metallic": 1.0,
