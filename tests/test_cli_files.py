@@ -24,18 +24,12 @@ from pathlib import Path
 import pytest
 
 from illumination_lab.core import presets, scene
+from support import signals
 
 SAMPLES = Path(__file__).resolve().parents[1] / "samples"
 BLOCKING = Path(__file__).resolve().parent / "scripts" / "blocking_write.py"
 REFERENCE = ("--preset", "shadows", "--renderer", "reference", "--size", "32", "16")
 SHEET = ("slides", "--preset", "shadows", "--renderers", "reference", "--size", "32", "16", "--jobs", "1")
-
-
-def sigint_default() -> None:
-    """In a child, before it runs: the signals the tests send at their default, whatever the launch (a
-    background job of a non-interactive shell starts with SIGINT ignored, nohup with SIGHUP ignored)."""
-    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-        signal.signal(sig, signal.SIG_DFL)
 
 
 def run(script: str, *args, prefix=(), limits=(), **kwargs) -> subprocess.CompletedProcess:
@@ -233,7 +227,7 @@ def rendered_then_interrupted(tmp_path, args, sig, wait):
         stderr=subprocess.PIPE,
         text=True,
         env={**os.environ, "TMPDIR": str(scratch)},
-        preexec_fn=sigint_default,
+        preexec_fn=signals.at_default,
     )
     deadline = time.monotonic() + 120
     while not list(scratch.glob("il-render-*")):
@@ -279,7 +273,7 @@ def test_an_interrupted_sheet_is_not_written(tmp_path):
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
-        preexec_fn=sigint_default,
+        preexec_fn=signals.at_default,
     )
     assert child.stdout.readline().startswith("[1/2] shadows / reference")
     child.send_signal(signal.SIGINT)
@@ -329,7 +323,7 @@ def test_ctrl_c_in_a_terminal_ends_the_osl_child_and_the_render_alike(tmp_path):
         text=True,
         env={**os.environ, "TMPDIR": str(scratch)},
         start_new_session=True,  # a process group of its own, as a terminal's foreground job
-        preexec_fn=sigint_default,
+        preexec_fn=signals.at_default,
     )
     deadline = time.monotonic() + 120
     while not list(scratch.glob("il-osl-*/scene.json")):

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from illumination_lab.core import exr
+from support import signals
 
 RENDER = Path(__file__).resolve().parents[1] / "samples" / "render.py"
 BLOCKING = Path(__file__).resolve().parent / "scripts" / "blocking_write.py"
@@ -25,12 +26,6 @@ def render_shot(out: Path, size: tuple[int, int]) -> None:
     assert done.returncode == 0, done.stderr
 
 
-def sigint_default() -> None:
-    """In a child, before it runs: SIGINT at its default, whatever the launch (a background job of a
-    non-interactive shell starts with SIGINT ignored, and a child inherits that)."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
 def stopped_in_write(out: Path, step: str, marker: Path) -> subprocess.Popen:
     """A render.py child of the shot at 32 x 16, stopped at `step` of its commit (tests/scripts/blocking_write.py)."""
     args = ["--preset", "shadows", "--renderer", "reference", "--size", "32", "16", "--out", str(out)]
@@ -38,7 +33,7 @@ def stopped_in_write(out: Path, step: str, marker: Path) -> subprocess.Popen:
         [sys.executable, str(BLOCKING), str(marker), step, str(RENDER), *args],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
-        preexec_fn=sigint_default,
+        preexec_fn=signals.at_default,
     )
     deadline = time.monotonic() + 60
     while not marker.exists():

@@ -14,6 +14,7 @@ import OpenImageIO as oiio
 import pytest
 
 from illumination_lab.core import exr
+from support import signals
 
 ROOT = Path(__file__).resolve().parents[1]
 SHEETS = ROOT / "samples" / "sheets.py"
@@ -42,19 +43,12 @@ layout.save(composed, stem, {{"command": str(value)}}, [{{"value": value}}])
 """
 
 
-def default_sigint():
-    """In a child, before it runs: the signals the tests send at their default, whatever the launch (a
-    background job of a non-interactive shell starts with SIGINT ignored, nohup with SIGHUP ignored)."""
-    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-        signal.signal(sig, signal.SIG_DFL)
-
-
 def test_two_sheets_saving_one_stem_at_once_leave_the_four_files_of_one(tmp_path):
     """The first sheet renames its files slowly; the second saves all four between two of those renames.
     The four files must come from one of them (the second, which waited), not two."""
     stem, go_first, go_second = tmp_path / "sheet", tmp_path / "go-first", tmp_path / "go-second"
     first, second = (
-        subprocess.Popen([sys.executable, "-c", SAVER, stem, value, pause, go], preexec_fn=default_sigint)
+        subprocess.Popen([sys.executable, "-c", SAVER, stem, value, pause, go], preexec_fn=signals.at_default)
         for value, pause, go in (("0.25", "0.5", go_first), ("0.75", "0", go_second))
     )
     go_first.touch()
@@ -115,7 +109,7 @@ def test_a_sheet_killed_or_interrupted_mid_render_takes_its_workers_with_it(tmp_
             stderr=stderr,
             text=True,
             start_new_session=True,  # its own process group, as a terminal's foreground job has
-            preexec_fn=default_sigint,
+            preexec_fn=signals.at_default,
         )
     workers = []
     try:
