@@ -16,6 +16,13 @@ forms at normal incidence under 2e-14; against the same rule at twice the nodes 
 `albedo_and_error` states each value's error as its change from the rule at half the nodes each way, which
 for a rule that converges is more than the error of the finer one.
 
+A step inside a cell of the rule is what no node count cures: the glossy toon's hard circle about the
+mirror direction crosses the cells of (theta_L, phi_L), and the stated error fell only as 1 / nodes
+(1.3e-3 at size 0.5). So a model may declare where its lobe steps or kinks (base.Edges: circles about N or
+about the mirror direction), and `rings` integrates it in rings about that axis, split at those circles
+and clipped to the lit arc of each ring: no cell straddles an edge, and the toons' stated error is
+float64's (under 1e-14; against the closed forms, tests/test_model_toon.py, the same).
+
 Under a uniform white light of radiance 1 (the white furnace) a point reflects exactly its albedo at its
 own view angle: a(V) = integral of f L_i (N.L) with L_i = 1. A model that keeps energy reads at most 1
 everywhere; one that gains (a lobe whose normalisation is approximate, k_d + k_s > 1) reads above 1.
@@ -23,6 +30,7 @@ everywhere; one that gains (a lobe whose normalisation is approximate, k_d + k_s
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -57,11 +65,59 @@ def view(theta_v: float) -> np.ndarray:
     return np.array([math.sin(theta_v), 0.0, math.cos(theta_v)])
 
 
+def rings(axis: np.ndarray, edges, nodes: tuple[int, int] = NODES) -> tuple[np.ndarray, np.ndarray]:
+    """Directions L (K, P, 3) over the hemisphere about N = +z, in rings about the unit `axis`, and their
+    solid-angle weights (K, P), for a lobe that steps or kinks on the circles of angular radii `edges` about
+    `axis` (base.Edges): Gauss-Legendre in the ring's radius alpha, split at each edge, so that no cell of
+    the rule straddles one, and in the azimuth beta over each ring's lit arc only, N.L > 0:
+
+        N.L = cos(alpha) cos(g) + sin(alpha) sin(g) cos(beta),  g the axis' angle from N,
+
+    lit for |beta| < arccos(-cot(alpha) cot(g)), so the horizon is the arc's end, not a step inside it. The
+    arc's length has square-root ends where a ring touches the horizon (alpha = pi/2 -+ g): split there too.
+    Each piece takes nodes[0] / 16 radii and its share of nodes[0] by length, so that every piece has
+    fewer at half the nodes (the stated error's rule, `albedo_and_error`); nodes[1] azimuths per arc."""
+    cos_g = float(np.clip(axis[2], -1.0, 1.0))
+    g = math.acos(cos_g)
+    end = min(math.pi, 0.5 * math.pi + g)  # past it every ring lies below the horizon
+    cuts = {0.0, end, *(a for a in (0.5 * math.pi - g, *edges) if 0.0 < a < end)}
+    cuts = np.array(sorted(cuts))
+    alphas, weights = [], []
+    for lo, hi in itertools.pairwise(cuts):
+        x, w = np.polynomial.legendre.leggauss(nodes[0] // 16 + math.ceil(nodes[0] * (hi - lo) / end))
+        # alpha = mid + half sin(pi x / 2): alpha - lo grows as (1 + x)^2, so sqrt(alpha - lo) is smooth in x
+        half = (hi - lo) / 2.0
+        alphas.append(lo + half + half * np.sin(0.5 * np.pi * x))
+        weights.append(w * half * 0.5 * np.pi * np.cos(0.5 * np.pi * x))
+    alpha, w_alpha = np.concatenate(alphas), np.concatenate(weights)
+    sin_g = math.sin(g)
+    if sin_g < 1e-12:  # the axis is N: whole rings above the horizon, none below
+        arc = np.where(np.cos(alpha) > 0.0, np.pi, 0.0)
+    else:
+        arc = np.arccos(np.clip(-np.cos(alpha) * cos_g / (np.sin(alpha) * sin_g), -1.0, 1.0))
+    x, w = np.polynomial.legendre.leggauss(nodes[1])
+    beta = arc[:, None] * x[None, :]
+    # T1 in the plane of N and the axis, towards N (any one when they coincide), T2 = axis x T1
+    t1 = (N - cos_g * axis) / sin_g if sin_g >= 1e-12 else np.array([1.0, 0.0, 0.0])
+    t2 = np.cross(axis, t1)
+    a = alpha[:, None, None]
+    ring = np.cos(beta)[..., None] * t1 + np.sin(beta)[..., None] * t2
+    L = np.cos(a) * axis + np.sin(a) * ring
+    return L, (w_alpha * np.sin(alpha) * arc)[:, None] * w[None, :]
+
+
 def albedo(model, params: dict, theta_v: float, colour=1.0, nodes: tuple[int, int] = NODES):
     """a(V) of `model` (anything with a ReflectionModel's `numpy`) for the viewer at theta_v radians from N:
     a float for a scalar colour, else one value per channel of `colour` (a model may be non-linear in it:
-    oren-nayar-cycles' multiple scattering)."""
-    L, w = hemisphere(nodes)
+    oren-nayar-cycles' multiple scattering). A model that declares its edges (base.Edges) is integrated in
+    rings about its axis, split at them (`rings`); the rest over `hemisphere`."""
+    edges = getattr(model, "edges", None)
+    if edges is None:
+        L, w = hemisphere(nodes)
+    else:
+        v = view(theta_v)
+        axis = {"normal": N, "mirror": 2.0 * v[2] * N - v}[edges.axis]
+        L, w = rings(axis, edges.angles(params), nodes)
     V = np.broadcast_to(view(theta_v), L.shape)
     rgb = np.ndim(colour) > 0
     value = model.numpy(Directions(np.broadcast_to(N, L.shape), L, V), np.atleast_1d(np.asarray(colour, float)), params)

@@ -163,16 +163,13 @@ STRESS = bool(os.environ.get("STRESS"))
 WIDTHS = {"n": (1.0, 5.0, 20.0, 100.0, 1000.0), "roughness": (0.2, 0.4, 0.7, 1.0), "ward_alpha": (0.1, 0.3, 0.6)}
 WIDTHS |= {"sigma": (0.3, 0.6, 1.2), "diffuse_roughness": (0.25, 0.5, 1.0)}
 GAIN = {"blinn-phong-normalized": 1.076, "phong": 2.0, "blinn-phong": 8.0}  # documented gains; the rest: 1.01
-# A hard-edged lobe (the glossy toon's circle about R) crosses the rule's nodes, which cannot follow it: its
-# error falls as 1 / nodes, measured 1.3e-3 (the stated error at half the nodes); the rest: 1e-4.
-EDGED = {"toon-glossy": 2e-3}
 
 
 @pytest.mark.skipif(not STRESS, reason="make stress: every model's albedo over its range")
 def test_every_models_albedo_over_its_range_with_its_error():
     """pbrt's energy test (E <= 1.01) for every model over its widths and 0 to 89 degrees, beside the gains the
     models' files document (normalised Blinn-Phong's 1.075; the slides' lobes are not BRDFs), each value's
-    stated error under 1e-4 (a hard-edged lobe's, EDGED)."""
+    stated error under 1e-4 (a hard-edged lobe's too: the rule splits its rings at the edges it declares)."""
     for name, model in MODELS.items():
         keys = [p.key for p in model.params if p.key in WIDTHS]
         for value in WIDTHS[keys[0]] if keys else (None,):
@@ -180,5 +177,5 @@ def test_every_models_albedo_over_its_range_with_its_error():
             if "f0" in params:
                 params["f0"] = 1.0
             a, error = energy.albedo_curve(model, params, np.radians([0.0, 30.0, 60.0, 80.0, 89.0]))
-            assert error.max() < EDGED.get(name, 1e-4), (name, params, error)
+            assert error.max() < 1e-4, (name, params, error)
             assert a.max() <= GAIN.get(name, 1.01), (name, params, a)

@@ -104,7 +104,32 @@ def test_the_diffuse_albedo_is_the_cones_closed_form(size, smooth):
     theta, w = size * math.pi / 2.0, smooth * math.pi / 2.0
     want = 1.0 if w == 0 else (1.0 - (math.sin(theta + w) - math.sin(theta)) / w) / (1.0 - math.cos(theta + w))
     value, error = albedo_and_error(DIFFUSE, diffuse(size, smooth), 0.4)
-    assert error < 2e-3 and value == pytest.approx(want, abs=2.0 * error + 1e-6), (value, error, want)
+    assert error < 1e-12 and value == pytest.approx(want, abs=error + 1e-12), (value, error, want)
+
+
+def cap_above_horizon(r: float, d: float) -> float:
+    """The solid angle of a cone of half-angle r about an axis d from N, within the hemisphere N.L > 0: the
+    intersection of two spherical caps of radii r and pi/2 at distance d (Tovchigrechko and Vakser 2001,
+    eq. 3, at cos(pi/2) = 0), 2 (pi - acos(cos d / sin r) - cos r acos(-cot d cot r)); the whole cone
+    2 pi (1 - cos r) where it clears the horizon, d + r <= pi/2."""
+    if d + r <= math.pi / 2.0:
+        return cone(math.degrees(r))
+    lune = math.acos(-1.0 / (math.tan(d) * math.tan(r)))
+    return 2.0 * (math.pi - math.acos(math.cos(d) / math.sin(r)) - math.cos(r) * lune)
+
+
+@pytest.mark.parametrize("size", [0.05, 0.2, 0.5, 1.0])
+def test_the_glossy_albedo_is_the_cones_share_above_the_horizon(size):
+    """At smooth 0 the highlight is the cone's uniform pdf about R's mirror of V, cut by the horizon: its
+    albedo is the share of the cone above it, cap_above_horizon(s, theta_V) / (2 pi (1 - cos s)); 1 until
+    the cone meets the horizon at theta_V = 90 degrees - s. The quadrature splits its rings at the cone's
+    edge (the model's base.Edges), so its stated error is float64's, not the 1.3e-3 of a rule that cuts
+    the edge (core/energy.py)."""
+    s = size * math.pi / 2.0
+    for degrees in (0.0, 30.0, 60.0, 80.0, 89.0):
+        want = cap_above_horizon(s, math.radians(degrees)) / cone(math.degrees(s))
+        value, error = albedo_and_error(GLOSSY, glossy(size), math.radians(degrees))
+        assert error < 1e-9 and value == pytest.approx(want, abs=error + 1e-12), (degrees, value, error, want)
 
 
 # (cosine, how far float32 may move it, size, smooth, the band's value): a hard edge at 45 degrees; the horizon of

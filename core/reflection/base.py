@@ -95,6 +95,15 @@ class Showcase:
 
 
 @dataclass(frozen=True)
+class Edges:
+    """Where a model's lobe steps or kinks: on circles of these angular radii about an axis, so that the
+    albedo quadrature (core/energy.py) integrates in rings about that axis, split at each circle."""
+
+    axis: str  # "normal": about N; "mirror": about the viewer's mirror direction 2 (N.V) N - V
+    angles: Callable[[dict], tuple[float, ...]]  # the material's parameters -> the circles' radii (radians)
+
+
+@dataclass(frozen=True)
 class SphereRow:
     """A preset of spheres side by side (left to right) under one point light, by default the slides' at
     (2, 2, 2), as the slides' tables T2-T5 are: core/presets.py turns it into a scene (three spheres as
@@ -128,6 +137,7 @@ class ReflectionModel:
     presets: tuple[SphereRow, ...] = ()
     width: Width | None = None  # a specular model whose highlight has a width to match
     showcase: Showcase | None = None  # what the doc pictures show of it; None: nothing
+    edges: Edges | None = None  # where its lobe steps or kinks, for the albedo quadrature; None: nowhere
     # What its term claims as a BRDF's pi f (N.L) (tests/test_model_harness.py checks both either way):
     reciprocal: bool = True  # f(L, V) = f(V, L); the slides' (R.V)^n and (N.H)^n, without N.L, are not
     bounded: bool = True  # its directional albedo stays at most 1 over its parameters' range

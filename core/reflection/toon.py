@@ -23,7 +23,7 @@ import numpy as np
 
 from ..fold import is_constant
 from ..parameters import Param
-from .base import Counterpart, ReflectionModel, SphereRow
+from .base import Counterpart, Edges, ReflectionModel, SphereRow
 from .oren_nayar_cycles import select
 
 HALF_PI = math.pi / 2.0
@@ -55,12 +55,17 @@ def smooth_param(component: str) -> Param:
     )
 
 
-def toon(cosine, size, smooth):
-    """pi eval for the cosine of the angle a from the lobe's axis (N or R), per bsdf_toon.h."""
+def cone(size, smooth):
+    """(theta, w, s): the band's full-light angle, its ramp's width and the cone the closure samples."""
     theta = np.clip(size, SIZE_FLOOR, 1.0) * HALF_PI
     w = np.clip(smooth, 0.0, 1.0) * HALF_PI
+    return theta, w, np.minimum(theta + w, HALF_PI)
+
+
+def toon(cosine, size, smooth):
+    """pi eval for the cosine of the angle a from the lobe's axis (N or R), per bsdf_toon.h."""
+    theta, w, reach = cone(size, smooth)
     a = np.arccos(np.clip(cosine, 0.0, 1.0))  # safe_acosf(fmaxf(cos, 0))
-    reach = np.minimum(theta + w, HALF_PI)  # the cone the closure samples
     ramp = 1.0 - (a - theta) / np.where(w > 0.0, w, 1.0)  # used only where w > 0: theta <= a < theta + w
     band = np.where(a < theta, 1.0, np.where(a < theta + w, ramp, 0.0))
     one_minus_cos = np.where(reach > TAYLOR_BELOW, 1.0 - np.cos(reach), 0.5 * (reach * reach))
@@ -107,6 +112,18 @@ def glossy_nodes(g, d, colour, params):
     return g.scale(colour, g.mul(value, both), label="k_s O_s π eval (toon)")
 
 
+def edges(component: str, axis: str) -> Edges:
+    """The band's circles about its axis: the step (or the ramp's start) at theta, the ramp's end and the
+    cone's cap, where the albedo quadrature must not straddle them (core/energy.py `rings`)."""
+    key = component.lower()
+
+    def angles(params):
+        theta, w, reach = cone(params[f"{key}_toon_size"], params[f"{key}_toon_smooth"])
+        return float(theta), float(theta + w), float(reach)
+
+    return Edges(axis, angles)
+
+
 def counterpart(component: str, scatters: str) -> Counterpart:
     key = component.lower()
     return Counterpart(
@@ -136,6 +153,7 @@ DIFFUSE = ReflectionModel(
     numpy=diffuse_numpy,
     nodes=diffuse_nodes,
     counterpart=counterpart("DIFFUSE", "diffuse"),
+    edges=edges("DIFFUSE", "normal"),
     presets=(
         SphereRow(
             "toon",
@@ -159,6 +177,7 @@ GLOSSY = ReflectionModel(
     numpy=glossy_numpy,
     nodes=glossy_nodes,
     counterpart=counterpart("GLOSSY", "glossy"),
+    edges=edges("GLOSSY", "mirror"),
     presets=(
         SphereRow(
             "toon-glossy",
