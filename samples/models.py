@@ -282,7 +282,7 @@ def furnace_panels(fig, grid, args, record: dict) -> float:
                 "mean_difference": float((cycles[..., :3] - image[..., :3])[full].mean()),
             }
         record["furnace"].append(entry)
-        row, col = 1 + k // 4, 6 * (k % 4)
+        row, col = 1 + k // (grid.ncols // 6), 6 * (k % (grid.ncols // 6))
         for j, (what, picture, past) in enumerate(images):
             ax = fig.add_subplot(grid[row, col + 3 * j : col + 3 * j + 3])
             axes.append(ax)
@@ -312,7 +312,8 @@ def saturation_panels(fig, grid, record: dict) -> None:
         rgb = np.clip(reference.render(desc)[..., :3], 0.0, 1.0) ** (1 / 2.2)
         for c, colour in enumerate(CAUSE_COLOURS.values()):
             rgb[cause == c] = colour
-        ax = fig.add_subplot(grid[4, 8 * k : 8 * k + 7])
+        step = grid.ncols // 3
+        ax = fig.add_subplot(grid[grid.nrows - 1, step * k : step * k + step - 1])
         ax.imshow(rgb)
         ax.set_xticks([])
         ax.set_yticks([])
@@ -328,8 +329,12 @@ def picture_energy(args, argv) -> dict:
     if not args.no_cycles:
         blender()
     record = {"albedo": [], "furnace": [], "saturation": {}}
-    fig = Figure(figsize=(16, 17), dpi=100)
-    grid = fig.add_gridspec(5, 24, height_ratios=(1.25, 0.8, 0.8, 0.8, 1.0), hspace=0.42, wspace=0.35)
+    # 6 grid columns per albedo panel and per furnace pair (numpy, Cycles): at least 4 across, one per panel
+    across = max(4, len(families()))
+    rows = math.ceil(len(furnace_spheres()) / across)
+    fig = Figure(figsize=(4 * across, 17 * (2.25 + 0.8 * rows) / 4.65), dpi=100)
+    ratios = (1.25, *(0.8,) * rows, 1.0)
+    grid = fig.add_gridspec(rows + 2, 6 * across, height_ratios=ratios, hspace=0.42, wspace=0.35)
     fig.subplots_adjust(left=0.04, right=0.93, top=0.95, bottom=0.1)
     worst = albedo_panels(fig, grid, record)
     noise = furnace_panels(fig, grid, args, record)

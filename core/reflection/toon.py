@@ -23,7 +23,7 @@ import numpy as np
 
 from ..fold import is_constant
 from ..parameters import Param
-from .base import Counterpart, Edges, ReflectionModel, SphereRow
+from .base import Counterpart, Edges, ReflectionModel, Showcase, SphereRow, Width
 from .oren_nayar_cycles import select
 
 HALF_PI = math.pi / 2.0
@@ -124,6 +124,22 @@ def edges(component: str, axis: str) -> Edges:
     return Edges(axis, angles)
 
 
+def blinn_of_size(size: float) -> float:
+    """The Blinn exponent n' of (N.H)^n' as wide as the glossy toon's hard highlight at `size`: the step from
+    full light to none at theta = size pi/2 from R is where it crosses half its height, and (N.H)^n' halves
+    at half that angle in the plane of incidence (translate.blinn_exponent's R-V = 2 N-H), so
+    cos(theta / 2)^n' = 1/2, n' = -ln 2 / ln cos(theta / 2); 2 at size 1, 2.2e10 at Cycles' floor 1e-5.
+    To Phong's (R.V)^n, a function of R.V as the toon is, it gives cos(theta)^n = 1/2 in every plane. A
+    smooth w moves the half height to theta + w / 2, which a map of the size alone does not see."""
+    half = 0.5 * float(np.clip(size, SIZE_FLOOR, 1.0)) * HALF_PI
+    return -math.log(2.0) / math.log1p(-2.0 * math.sin(0.5 * half) ** 2)  # ln cos, exact for a tiny angle
+
+
+def size_of_blinn(blinn: float) -> float:
+    """The inverse of blinn_of_size: size = (4 / pi) acos(2^(-1/n')); 1, the widest toon, for n' <= 2."""
+    return 1.0 if blinn <= 2.0 else 2.0 * math.acos(2.0 ** (-1.0 / blinn)) / HALF_PI
+
+
 def counterpart(component: str, scatters: str) -> Counterpart:
     key = component.lower()
     return Counterpart(
@@ -154,6 +170,8 @@ DIFFUSE = ReflectionModel(
     nodes=diffuse_nodes,
     counterpart=counterpart("DIFFUSE", "diffuse"),
     edges=edges("DIFFUSE", "normal"),
+    # hard, it keeps all (normalised over its cone, which lies in the hemisphere); a ramp loses, alike at every view
+    showcase=Showcase("Toon", ({}, {"diffuse_toon_smooth": 0.3}), {}),
     presets=(
         SphereRow(
             "toon",
@@ -178,6 +196,13 @@ GLOSSY = ReflectionModel(
     nodes=glossy_nodes,
     counterpart=counterpart("GLOSSY", "glossy"),
     edges=edges("GLOSSY", "mirror"),
+    # 1 until the cone about R meets the horizon, at theta_V = 90 degrees - s, then its share above it
+    showcase=Showcase(
+        "Toon",
+        ({"glossy_toon_size": 0.2}, {"glossy_toon_size": 0.5}, {"glossy_toon_size": 0.5, "glossy_toon_smooth": 0.3}),
+        {"glossy_toon_size": 0.5},
+    ),
+    width=Width("glossy_toon_size", blinn_of_size, size_of_blinn, (0.005, 1.0), "Toon"),
     presets=(
         SphereRow(
             "toon-glossy",
