@@ -93,8 +93,14 @@ def blender() -> None:
 
 
 def ladder_lobes(desc) -> list[Lobe]:
-    """Each sphere's own specular lobe (k_s its weight), as the preset gives it."""
-    return [Lobe(m.specular, dict(m.params), m.ks) for m in (desc.materials[ob.material] for ob in desc.objects)]
+    """Each sphere's own specular lobe (k_s its weight), as the preset gives it; where spheres share a model
+    (the toon-glossy preset's sizes), each lobe is named by its sphere, so that each keeps its own curve."""
+    spheres = [(ob.name, desc.materials[ob.material]) for ob in desc.objects]
+    shared = len({m.specular for _, m in spheres}) < len(spheres)
+    return [
+        Lobe(m.specular, dict(m.params), m.ks, f"{MODELS[m.specular].title}, {name}" if shared else "")
+        for name, m in spheres
+    ]
 
 
 def picture_lobes(args, argv) -> dict:

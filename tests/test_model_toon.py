@@ -4,14 +4,17 @@ albedo against its closed form; the node graphs within the derived bound of nump
 BSDF, rendered at one sample in a scene of several objects with ambient on, within the derived float32
 bound of numpy on every covered pixel."""
 
+import importlib.util
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from illumination_lab.core import bounds, presets, reference, reflection
+from illumination_lab.core import bounds, fitting, lobes, presets, reference, reflection
 from illumination_lab.core.energy import albedo_and_error
 from illumination_lab.core.interval import Interval
+from illumination_lab.core.lobes import Lobe
 from illumination_lab.core.reflection import toon
 from illumination_lab.core.scene import Scene
 from illumination_lab.renderers.registry import RENDERERS
@@ -132,6 +135,72 @@ def test_the_glossy_albedo_is_the_cones_share_above_the_horizon(size):
         assert error < 1e-9 and value == pytest.approx(want, abs=error + 1e-12), (degrees, value, error, want)
 
 
+@pytest.mark.parametrize("size", [0.01, 0.1, 0.2, 0.5, 0.9])
+def test_the_glossy_toons_width_is_its_edge(size):
+    """The hard highlight's half height is its edge theta = size pi/2 from R (a step from full to none), so
+    the width maps to the Blinn exponent whose (N.H)^n' halves at theta / 2 (toon.blinn_of_size): at normal
+    incidence, measured by lobes.half_maximum, the toon, the slides' Phong and Blinn-Phong at the closed
+    form's exponents and the toon mapped back from Phong all halve at theta. The map inverts itself."""
+    theta = size * math.pi / 2.0
+    source = Lobe("toon-glossy", glossy(size))
+    phong = reflection.closed_form("toon-glossy", size, "phong")
+    blinn = reflection.closed_form("toon-glossy", size, "blinn-phong")
+    assert math.cos(theta) ** phong == pytest.approx(0.5, rel=1e-12)  # (R.V)^n halves at the edge
+    for lobe in (source, Lobe("phong", {"n": phong}), Lobe("blinn-phong", {"n": blinn})):
+        assert lobes.half_maximum(lobe) == pytest.approx(theta, abs=1e-9), lobe.model
+    assert reflection.closed_form("phong", phong, "toon-glossy") == pytest.approx(size, rel=1e-9)
+    assert toon.size_of_blinn(toon.blinn_of_size(size)) == pytest.approx(size, rel=1e-12)
+
+
+def test_the_fit_takes_the_glossy_toon_either_way():
+    """toon-glossy declares a width (base.Width), so Match With Model and the fit offer it: from a toon
+    highlight to Phong and back from T4's Phong n 20, the fit leaves less than the closed form, and the
+    closed form's size is the one of the same edge (the Width's own map; off the ladder: no rung)."""
+    assert "toon-glossy" in reflection.widths() and "toon-glossy" not in reflection.ladder()
+    samples = fitting.Samples()
+    for source, target in ((Lobe("toon-glossy", glossy(0.2)), "phong"), (Lobe("phong", {"n": 20.0}), "toon-glossy")):
+        closed, fitted = fitting.closed(source, target, samples), fitting.fit(source, target, samples)
+        assert 0.0 < fitted.residual < closed.residual < 0.6, (source.model, closed, fitted)
+    assert fitting.closed(Lobe("phong", {"n": 2.0}), "toon-glossy").width == pytest.approx(0.5)  # cos^2 45 = 1/2
+
+
+def the_audits_spheres() -> dict:
+    """samples/models.py's panels and furnace spheres (the energy audit of docs/models.md), by its path:
+    `models` may name another module on the suite's path."""
+    path = Path(__file__).resolve().parents[1] / "samples" / "models.py"
+    spec = importlib.util.spec_from_file_location("models_pictures", path)
+    models = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(models)
+    return {"families": models.families(), "spheres": dict(models.furnace_spheres())}
+
+
+def test_the_toons_are_in_the_energy_audit_and_its_furnace_reads_their_albedo():
+    """Both toons declare a Showcase: the audit (samples/models.py energy) draws their albedo in a Toon
+    panel and a white furnace sphere of each. The numpy furnace of those spheres reads each pixel's albedo
+    at its view angle: 1 everywhere for the hard diffuse band, and for the glossy cone of size 0.5 (45
+    degrees) 1 out to 45 degrees of view, then the cone's share above the horizon (cap_above_horizon)."""
+    from illumination_lab.core import energy
+    from illumination_lab.core.camera import view_vectors
+    from illumination_lab.core.scene import Material
+
+    audit = the_audits_spheres()
+    assert audit["families"]["Toon"] == ["toon-glossy", "toon-diffuse"]
+    for name in ("toon-diffuse", "toon-glossy"):
+        desc = energy.furnace_scene(Material(ka=0.0, **audit["spheres"][name]), (48, 48))
+        image, error = energy.furnace(desc, size=48, nodes=(64, 128))
+        g = reference.geometry(desc)
+        theta = np.arccos(np.clip(np.sum(g["N"] * view_vectors(desc.camera, g["P"])[0], axis=-1), 0.0, 1.0))
+        covered = image[..., 3] > 0
+        if name == "toon-diffuse":
+            want = np.ones(covered.sum())
+        else:
+            s = desc.materials["m"].params["glossy_toon_size"] * math.pi / 2.0
+            want = np.array([cap_above_horizon(s, t) for t in theta[covered]]) / cone(math.degrees(s))
+            assert want.min() < 0.6  # the rim: the horizon cuts the cone
+        assert covered.sum() > 1500 and 0.0 <= error < 1e-3
+        assert np.abs(image[covered][:, :3] - want[:, None]).max() <= error + 1e-9, name
+
+
 # (cosine, how far float32 may move it, size, smooth, the band's value): a hard edge at 45 degrees; the horizon of
 # the widest band, where float32's acos(1e-8) is pi/2, no longer inside the cone capped at pi/2 (Cycles'
 # angle < sample_angle), and float64's is just inside it.
@@ -200,3 +269,26 @@ def test_cycles_toon_bsdf_is_this_model_on_every_covered_pixel(bpy):
     assert covered.sum() > 2000 and band.sum() <= 0.01 * covered.sum(), (covered.sum(), band.sum())
     assert ref[covered].max() > 5.0 and worst < 1e-4  # the glossy band's 1 / (2 (1 - cos s)) ~ 10 at its peak
     assert bounds.share(bound, ref, rgb, covered[..., None] & (ref > 1e-6)) < 0.5
+
+
+@pytest.mark.parametrize("name", ["toon-diffuse", "toon-glossy"])
+def test_cycles_furnace_of_the_audits_toon_is_the_numpy_furnace(bpy, name):
+    """The audit's furnace sphere of each toon under a world of radiance 1, rendered by Cycles' own Toon BSDF
+    (the exact counterpart): the mean over the fully covered pixels is numpy's to 4 standard deviations of
+    the mean plus numpy's stated error, and each pixel within 6 of the stated noise plus the view angles a
+    pixel spans (0.015 near the silhouette), as tests/test_energy.py asks of Lambert and GGX."""
+    from illumination_lab.core import energy
+    from illumination_lab.core.scene import Material
+    from illumination_lab.renderers import furnace
+
+    desc = energy.furnace_scene(Material(ka=0.0, **the_audits_spheres()["spheres"][name]), (64, 64))
+    cycles = furnace.white_furnace(desc, spp=256)
+    numpy, error = energy.furnace(desc, size=64, nodes=(64, 128))
+    full = (cycles.rgba[..., 3] == 1.0) & (numpy[..., 3] > 0)
+    diff = (cycles.rgba[..., :3] - numpy[..., :3])[full]
+    noise = cycles.settings["noise_rms"]
+    print(f"\n{name}: mean {diff.mean():+.2e}, noise {noise:.2e}, pixels {full.sum()}, numpy's error {error:.1e}")
+    assert 0.0 < noise < 0.01 and full.sum() > 2000
+    assert abs(diff.mean()) < 4 * noise / math.sqrt(full.sum()) + error
+    assert np.sqrt(np.mean(diff**2)) < 1.5 * noise + 1e-4
+    assert np.abs(diff).max() < 6 * noise + 0.015
