@@ -381,13 +381,14 @@ def picture_translate(args, argv) -> dict:
     from matplotlib.figure import Figure
 
     rows = fitting.table([source_lobe(model, v) for model, values in sources().items() for v in values])
-    fig = Figure(figsize=(15, 5.6), dpi=100)
-    grid = fig.add_gridspec(1, 3, wspace=0.3)
+    targets = [name for name in sources() if name != SOURCE]
+    fig = Figure(figsize=(5 * len(targets), 5.6), dpi=100)
+    grid = fig.add_gridspec(1, len(targets), wspace=0.45)
     ns = np.geomspace(2.0, 1000.0, 10)
     samples = fitting.Samples()
     curves = {}
     axis = f"{short(SOURCE)} {MODELS[SOURCE].width.param}"
-    for k, target in enumerate(name for name in sources() if name != SOURCE):
+    for k, target in enumerate(targets):
         ax = fig.add_subplot(grid[0, k])
         closed = [reflection.closed_form(SOURCE, n, target) for n in ns]
         fitted = [fitting.fit(source_lobe(SOURCE, n), target, samples) for n in ns]

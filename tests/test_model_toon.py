@@ -155,8 +155,10 @@ def test_the_glossy_toons_width_is_its_edge(size):
 def test_the_fit_takes_the_glossy_toon_either_way():
     """toon-glossy declares a width (base.Width), so Match With Model and the fit offer it: from a toon
     highlight to Phong and back from T4's Phong n 20, the fit leaves less than the closed form, and the
-    closed form's size is the one of the same edge (the Width's own map; off the ladder: no rung)."""
+    closed form's size is the one of the same edge (the Width's own map; off the ladder: no rung). The
+    translation picture (samples/models.py translate) starts from its sizes too."""
     assert "toon-glossy" in reflection.widths() and "toon-glossy" not in reflection.ladder()
+    assert pictures().sources()["toon-glossy"] == (0.1, 0.2, 0.5)  # in the translation picture's table
     samples = fitting.Samples()
     for source, target in ((Lobe("toon-glossy", glossy(0.2)), "phong"), (Lobe("phong", {"n": 20.0}), "toon-glossy")):
         closed, fitted = fitting.closed(source, target, samples), fitting.fit(source, target, samples)
@@ -164,14 +166,14 @@ def test_the_fit_takes_the_glossy_toon_either_way():
     assert fitting.closed(Lobe("phong", {"n": 2.0}), "toon-glossy").width == pytest.approx(0.5)  # cos^2 45 = 1/2
 
 
-def the_audits_spheres() -> dict:
-    """samples/models.py's panels and furnace spheres (the energy audit of docs/models.md), by its path:
-    `models` may name another module on the suite's path."""
+def pictures():
+    """samples/models.py, the doc pictures' script (docs/models.md), by its path: `models` may name another
+    module on the suite's path."""
     path = Path(__file__).resolve().parents[1] / "samples" / "models.py"
     spec = importlib.util.spec_from_file_location("models_pictures", path)
     models = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(models)
-    return {"families": models.families(), "spheres": dict(models.furnace_spheres())}
+    return models
 
 
 def test_the_toons_are_in_the_energy_audit_and_its_furnace_reads_their_albedo():
@@ -183,10 +185,11 @@ def test_the_toons_are_in_the_energy_audit_and_its_furnace_reads_their_albedo():
     from illumination_lab.core.camera import view_vectors
     from illumination_lab.core.scene import Material
 
-    audit = the_audits_spheres()
-    assert audit["families"]["Toon"] == ["toon-glossy", "toon-diffuse"]
+    audit = pictures()
+    assert audit.families()["Toon"] == ["toon-glossy", "toon-diffuse"]
+    spheres = dict(audit.furnace_spheres())
     for name in ("toon-diffuse", "toon-glossy"):
-        desc = energy.furnace_scene(Material(ka=0.0, **audit["spheres"][name]), (48, 48))
+        desc = energy.furnace_scene(Material(ka=0.0, **spheres[name]), (48, 48))
         image, error = energy.furnace(desc, size=48, nodes=(64, 128))
         g = reference.geometry(desc)
         theta = np.arccos(np.clip(np.sum(g["N"] * view_vectors(desc.camera, g["P"])[0], axis=-1), 0.0, 1.0))
@@ -281,7 +284,7 @@ def test_cycles_furnace_of_the_audits_toon_is_the_numpy_furnace(bpy, name):
     from illumination_lab.core.scene import Material
     from illumination_lab.renderers import furnace
 
-    desc = energy.furnace_scene(Material(ka=0.0, **the_audits_spheres()["spheres"][name]), (64, 64))
+    desc = energy.furnace_scene(Material(ka=0.0, **dict(pictures().furnace_spheres())[name]), (64, 64))
     cycles = furnace.white_furnace(desc, spp=256)
     numpy, error = energy.furnace(desc, size=64, nodes=(64, 128))
     full = (cycles.rgba[..., 3] == 1.0) & (numpy[..., 3] > 0)

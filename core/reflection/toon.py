@@ -201,6 +201,7 @@ GLOSSY = ReflectionModel(
         "Toon",
         ({"glossy_toon_size": 0.2}, {"glossy_toon_size": 0.5}, {"glossy_toon_size": 0.5, "glossy_toon_smooth": 0.3}),
         {"glossy_toon_size": 0.5},
+        translate=(0.1, 0.2, 0.5),
     ),
     width=Width("glossy_toon_size", blinn_of_size, size_of_blinn, (0.005, 1.0), "Toon"),
     presets=(
