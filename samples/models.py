@@ -107,8 +107,14 @@ def blender() -> None:
 
 
 def ladder_lobes(desc) -> list[Lobe]:
-    """Each sphere's own specular lobe (k_s its weight), as the preset gives it."""
-    return [Lobe(m.specular, dict(m.params), m.ks) for m in (desc.materials[ob.material] for ob in desc.objects)]
+    """Each sphere's own specular lobe (k_s its weight), as the preset gives it; where spheres share a model
+    (the toon-glossy preset's sizes), each lobe is named by its sphere, so that each keeps its own curve."""
+    spheres = [(ob.name, desc.materials[ob.material]) for ob in desc.objects]
+    shared = len({m.specular for _, m in spheres}) < len(spheres)
+    return [
+        Lobe(m.specular, dict(m.params), m.ks, f"{MODELS[m.specular].title}, {name}" if shared else "")
+        for name, m in spheres
+    ]
 
 
 def picture_lobes(args, argv) -> dict:
@@ -296,7 +302,7 @@ def furnace_panels(fig, grid, args, record: dict) -> float:
                 "mean_difference": float((cycles[..., :3] - image[..., :3])[full].mean()),
             }
         record["furnace"].append(entry)
-        row, col = 1 + k // 4, 6 * (k % 4)
+        row, col = 1 + k // (grid.ncols // 6), 6 * (k % (grid.ncols // 6))
         for j, (what, picture, past) in enumerate(images):
             ax = fig.add_subplot(grid[row, col + 3 * j : col + 3 * j + 3])
             axes.append(ax)
@@ -326,7 +332,8 @@ def saturation_panels(fig, grid, record: dict) -> None:
         rgb = np.clip(reference.render(desc)[..., :3], 0.0, 1.0) ** (1 / 2.2)
         for c, colour in enumerate(CAUSE_COLOURS.values()):
             rgb[cause == c] = colour
-        ax = fig.add_subplot(grid[4, 8 * k : 8 * k + 7])
+        step = grid.ncols // 3
+        ax = fig.add_subplot(grid[grid.nrows - 1, step * k : step * k + step - 1])
         ax.imshow(rgb)
         ax.set_xticks([])
         ax.set_yticks([])
@@ -342,8 +349,12 @@ def picture_energy(args, argv) -> dict:
     if not args.no_cycles:
         blender()
     record = {"albedo": [], "furnace": [], "saturation": {}}
-    fig = Figure(figsize=(16, 17), dpi=100)
-    grid = fig.add_gridspec(5, 24, height_ratios=(1.25, 0.8, 0.8, 0.8, 1.0), hspace=0.42, wspace=0.35)
+    # 6 grid columns per albedo panel and per furnace pair (numpy, Cycles): at least 4 across, one per panel
+    across = max(4, len(families()))
+    rows = math.ceil(len(furnace_spheres()) / across)
+    fig = Figure(figsize=(4 * across, 17 * (2.25 + 0.8 * rows) / 4.65), dpi=100)
+    ratios = (1.25, *(0.8,) * rows, 1.0)
+    grid = fig.add_gridspec(rows + 2, 6 * across, height_ratios=ratios, hspace=0.42, wspace=0.35)
     fig.subplots_adjust(left=0.04, right=0.93, top=0.95, bottom=0.1)
     worst = albedo_panels(fig, grid, record)
     noise = furnace_panels(fig, grid, args, record)
@@ -384,13 +395,14 @@ def picture_translate(args, argv) -> dict:
     from matplotlib.figure import Figure
 
     rows = fitting.table([source_lobe(model, v) for model, values in sources().items() for v in values])
-    fig = Figure(figsize=(15, 5.6), dpi=100)
-    grid = fig.add_gridspec(1, 3, wspace=0.3)
+    targets = [name for name in sources() if name != SOURCE]
+    fig = Figure(figsize=(5 * len(targets), 5.6), dpi=100)
+    grid = fig.add_gridspec(1, len(targets), wspace=0.45)
     ns = np.geomspace(2.0, 1000.0, 10)
     samples = fitting.Samples()
     curves = {}
     axis = f"{short(SOURCE)} {MODELS[SOURCE].width.param}"
-    for k, target in enumerate(name for name in sources() if name != SOURCE):
+    for k, target in enumerate(targets):
         ax = fig.add_subplot(grid[0, k])
         closed = [reflection.closed_form(SOURCE, n, target) for n in ns]
         fitted = [fitting.fit(source_lobe(SOURCE, n), target, samples) for n in ns]

@@ -23,7 +23,7 @@ import numpy as np
 
 from ..fold import is_constant
 from ..parameters import Param
-from .base import Counterpart, ReflectionModel, SphereRow
+from .base import Counterpart, Edges, ReflectionModel, Showcase, SphereRow, Width
 from .oren_nayar_cycles import select
 
 HALF_PI = math.pi / 2.0
@@ -55,12 +55,17 @@ def smooth_param(component: str) -> Param:
     )
 
 
-def toon(cosine, size, smooth):
-    """pi eval for the cosine of the angle a from the lobe's axis (N or R), per bsdf_toon.h."""
+def cone(size, smooth):
+    """(theta, w, s): the band's full-light angle, its ramp's width and the cone the closure samples."""
     theta = np.clip(size, SIZE_FLOOR, 1.0) * HALF_PI
     w = np.clip(smooth, 0.0, 1.0) * HALF_PI
+    return theta, w, np.minimum(theta + w, HALF_PI)
+
+
+def toon(cosine, size, smooth):
+    """pi eval for the cosine of the angle a from the lobe's axis (N or R), per bsdf_toon.h."""
+    theta, w, reach = cone(size, smooth)
     a = np.arccos(np.clip(cosine, 0.0, 1.0))  # safe_acosf(fmaxf(cos, 0))
-    reach = np.minimum(theta + w, HALF_PI)  # the cone the closure samples
     ramp = 1.0 - (a - theta) / np.where(w > 0.0, w, 1.0)  # used only where w > 0: theta <= a < theta + w
     band = np.where(a < theta, 1.0, np.where(a < theta + w, ramp, 0.0))
     one_minus_cos = np.where(reach > TAYLOR_BELOW, 1.0 - np.cos(reach), 0.5 * (reach * reach))
@@ -107,6 +112,34 @@ def glossy_nodes(g, d, colour, params):
     return g.scale(colour, g.mul(value, both), label="k_s O_s π eval (toon)")
 
 
+def edges(component: str, axis: str) -> Edges:
+    """The band's circles about its axis: the step (or the ramp's start) at theta, the ramp's end and the
+    cone's cap, where the albedo quadrature must not straddle them (core/energy.py `rings`)."""
+    key = component.lower()
+
+    def angles(params):
+        theta, w, reach = cone(params[f"{key}_toon_size"], params[f"{key}_toon_smooth"])
+        return float(theta), float(theta + w), float(reach)
+
+    return Edges(axis, angles)
+
+
+def blinn_of_size(size: float) -> float:
+    """The Blinn exponent n' of (N.H)^n' as wide as the glossy toon's hard highlight at `size`: the step from
+    full light to none at theta = size pi/2 from R is where it crosses half its height, and (N.H)^n' halves
+    at half that angle in the plane of incidence (translate.blinn_exponent's R-V = 2 N-H), so
+    cos(theta / 2)^n' = 1/2, n' = -ln 2 / ln cos(theta / 2); 2 at size 1, 2.2e10 at Cycles' floor 1e-5.
+    To Phong's (R.V)^n, a function of R.V as the toon is, it gives cos(theta)^n = 1/2 in every plane. A
+    smooth w moves the half height to theta + w / 2, which a map of the size alone does not see."""
+    half = 0.5 * float(np.clip(size, SIZE_FLOOR, 1.0)) * HALF_PI
+    return -math.log(2.0) / math.log1p(-2.0 * math.sin(0.5 * half) ** 2)  # ln cos, exact for a tiny angle
+
+
+def size_of_blinn(blinn: float) -> float:
+    """The inverse of blinn_of_size: size = (4 / pi) acos(2^(-1/n')); 1, the widest toon, for n' <= 2."""
+    return 1.0 if blinn <= 2.0 else 2.0 * math.acos(2.0 ** (-1.0 / blinn)) / HALF_PI
+
+
 def counterpart(component: str, scatters: str) -> Counterpart:
     key = component.lower()
     return Counterpart(
@@ -136,6 +169,9 @@ DIFFUSE = ReflectionModel(
     numpy=diffuse_numpy,
     nodes=diffuse_nodes,
     counterpart=counterpart("DIFFUSE", "diffuse"),
+    edges=edges("DIFFUSE", "normal"),
+    # hard, it keeps all (normalised over its cone, which lies in the hemisphere); a ramp loses, alike at every view
+    showcase=Showcase("Toon", ({}, {"diffuse_toon_smooth": 0.3}), {}),
     presets=(
         SphereRow(
             "toon",
@@ -159,6 +195,15 @@ GLOSSY = ReflectionModel(
     numpy=glossy_numpy,
     nodes=glossy_nodes,
     counterpart=counterpart("GLOSSY", "glossy"),
+    edges=edges("GLOSSY", "mirror"),
+    # 1 until the cone about R meets the horizon, at theta_V = 90 degrees - s, then its share above it
+    showcase=Showcase(
+        "Toon",
+        ({"glossy_toon_size": 0.2}, {"glossy_toon_size": 0.5}, {"glossy_toon_size": 0.5, "glossy_toon_smooth": 0.3}),
+        {"glossy_toon_size": 0.5},
+        translate=(0.1, 0.2, 0.5),
+    ),
+    width=Width("glossy_toon_size", blinn_of_size, size_of_blinn, (0.005, 1.0), "Toon"),
     presets=(
         SphereRow(
             "toon-glossy",

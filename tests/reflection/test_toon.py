@@ -4,14 +4,17 @@ albedo against its closed form; the node graphs within the derived bound of nump
 BSDF, rendered at one sample in a scene of several objects with ambient on, within the derived float32
 bound of numpy on every covered pixel."""
 
+import importlib.util
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from illumination_lab.core import bounds, presets, reference, reflection
+from illumination_lab.core import bounds, fitting, lobes, presets, reference, reflection
 from illumination_lab.core.energy import albedo_and_error
 from illumination_lab.core.interval import Interval
+from illumination_lab.core.lobes import Lobe
 from illumination_lab.core.reflection import toon
 from illumination_lab.core.scene import Scene
 from illumination_lab.renderers.registry import RENDERERS
@@ -106,7 +109,101 @@ def test_the_diffuse_albedo_is_the_cones_closed_form(size, smooth):
     theta, w = size * math.pi / 2.0, smooth * math.pi / 2.0
     want = 1.0 if w == 0 else (1.0 - (math.sin(theta + w) - math.sin(theta)) / w) / (1.0 - math.cos(theta + w))
     value, error = albedo_and_error(DIFFUSE, diffuse(size, smooth), 0.4)
-    assert error < 2e-3 and value == pytest.approx(want, abs=2.0 * error + 1e-6), (value, error, want)
+    assert error < 1e-12 and value == pytest.approx(want, abs=error + 1e-12), (value, error, want)
+
+
+def cap_above_horizon(r: float, d: float) -> float:
+    """The solid angle of a cone of half-angle r about an axis d from N, within the hemisphere N.L > 0: the
+    intersection of two spherical caps of radii r and pi/2 at distance d (Tovchigrechko and Vakser 2001,
+    eq. 3, at cos(pi/2) = 0), 2 (pi - acos(cos d / sin r) - cos r acos(-cot d cot r)); the whole cone
+    2 pi (1 - cos r) where it clears the horizon, d + r <= pi/2."""
+    if d + r <= math.pi / 2.0:
+        return cone(math.degrees(r))
+    lune = math.acos(-1.0 / (math.tan(d) * math.tan(r)))
+    return 2.0 * (math.pi - math.acos(math.cos(d) / math.sin(r)) - math.cos(r) * lune)
+
+
+@pytest.mark.parametrize("size", [0.05, 0.2, 0.5, 1.0])
+def test_the_glossy_albedo_is_the_cones_share_above_the_horizon(size):
+    """At smooth 0 the highlight is the cone's uniform pdf about R's mirror of V, cut by the horizon: its
+    albedo is the share of the cone above it, cap_above_horizon(s, theta_V) / (2 pi (1 - cos s)); 1 until
+    the cone meets the horizon at theta_V = 90 degrees - s. The quadrature splits its rings at the cone's
+    edge (the model's base.Edges), so its stated error is float64's, not the 1.3e-3 of a rule that cuts
+    the edge (core/energy.py)."""
+    s = size * math.pi / 2.0
+    for degrees in (0.0, 30.0, 60.0, 80.0, 89.0):
+        want = cap_above_horizon(s, math.radians(degrees)) / cone(math.degrees(s))
+        value, error = albedo_and_error(GLOSSY, glossy(size), math.radians(degrees))
+        assert error < 1e-9 and value == pytest.approx(want, abs=error + 1e-12), (degrees, value, error, want)
+
+
+@pytest.mark.parametrize("size", [0.01, 0.1, 0.2, 0.5, 0.9])
+def test_the_glossy_toons_width_is_its_edge(size):
+    """The hard highlight's half height is its edge theta = size pi/2 from R (a step from full to none), so
+    the width maps to the Blinn exponent whose (N.H)^n' halves at theta / 2 (toon.blinn_of_size): at normal
+    incidence, measured by lobes.half_maximum, the toon, the slides' Phong and Blinn-Phong at the closed
+    form's exponents and the toon mapped back from Phong all halve at theta. The map inverts itself."""
+    theta = size * math.pi / 2.0
+    source = Lobe("toon-glossy", glossy(size))
+    phong = reflection.closed_form("toon-glossy", size, "phong")
+    blinn = reflection.closed_form("toon-glossy", size, "blinn-phong")
+    assert math.cos(theta) ** phong == pytest.approx(0.5, rel=1e-12)  # (R.V)^n halves at the edge
+    for lobe in (source, Lobe("phong", {"n": phong}), Lobe("blinn-phong", {"n": blinn})):
+        assert lobes.half_maximum(lobe) == pytest.approx(theta, abs=1e-9), lobe.model
+    assert reflection.closed_form("phong", phong, "toon-glossy") == pytest.approx(size, rel=1e-9)
+    assert toon.size_of_blinn(toon.blinn_of_size(size)) == pytest.approx(size, rel=1e-12)
+
+
+def test_the_fit_takes_the_glossy_toon_either_way():
+    """toon-glossy declares a width (base.Width), so Match With Model and the fit offer it: from a toon
+    highlight to Phong and back from T4's Phong n 20, the fit leaves less than the closed form, and the
+    closed form's size is the one of the same edge (the Width's own map; off the ladder: no rung). The
+    translation picture (samples/models.py translate) starts from its sizes too."""
+    assert "toon-glossy" in reflection.widths() and "toon-glossy" not in reflection.ladder()
+    assert pictures().sources()["toon-glossy"] == (0.1, 0.2, 0.5)  # in the translation picture's table
+    samples = fitting.Samples()
+    for source, target in ((Lobe("toon-glossy", glossy(0.2)), "phong"), (Lobe("phong", {"n": 20.0}), "toon-glossy")):
+        closed, fitted = fitting.closed(source, target, samples), fitting.fit(source, target, samples)
+        assert 0.0 < fitted.residual < closed.residual < 0.6, (source.model, closed, fitted)
+    assert fitting.closed(Lobe("phong", {"n": 2.0}), "toon-glossy").width == pytest.approx(0.5)  # cos^2 45 = 1/2
+
+
+def pictures():
+    """samples/models.py, the doc pictures' script (docs/models.md), by its path: `models` may name another
+    module on the suite's path."""
+    path = Path(__file__).resolve().parents[2] / "samples" / "models.py"
+    spec = importlib.util.spec_from_file_location("models_pictures", path)
+    models = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(models)
+    return models
+
+
+def test_the_toons_are_in_the_energy_audit_and_its_furnace_reads_their_albedo():
+    """Both toons declare a Showcase: the audit (samples/models.py energy) draws their albedo in a Toon
+    panel and a white furnace sphere of each. The numpy furnace of those spheres reads each pixel's albedo
+    at its view angle: 1 everywhere for the hard diffuse band, and for the glossy cone of size 0.5 (45
+    degrees) 1 out to 45 degrees of view, then the cone's share above the horizon (cap_above_horizon)."""
+    from illumination_lab.core import energy
+    from illumination_lab.core.camera import view_vectors
+    from illumination_lab.core.scene import Material
+
+    audit = pictures()
+    assert audit.families()["Toon"] == ["toon-glossy", "toon-diffuse"]
+    spheres = dict(audit.furnace_spheres())
+    for name in ("toon-diffuse", "toon-glossy"):
+        desc = energy.furnace_scene(Material(ka=0.0, **spheres[name]), (48, 48))
+        image, error = energy.furnace(desc, size=48, nodes=(64, 128))
+        g = reference.geometry(desc)
+        theta = np.arccos(np.clip(np.sum(g["N"] * view_vectors(desc.camera, g["P"])[0], axis=-1), 0.0, 1.0))
+        covered = image[..., 3] > 0
+        if name == "toon-diffuse":
+            want = np.ones(covered.sum())
+        else:
+            s = desc.materials["m"].params["glossy_toon_size"] * math.pi / 2.0
+            want = np.array([cap_above_horizon(s, t) for t in theta[covered]]) / cone(math.degrees(s))
+            assert want.min() < 0.6  # the rim: the horizon cuts the cone
+        assert covered.sum() > 1500 and 0.0 <= error < 1e-3
+        assert np.abs(image[covered][:, :3] - want[:, None]).max() <= error + 1e-9, name
 
 
 # (cosine, how far float32 may move it, size, smooth, the band's value): a hard edge at 45 degrees; the horizon of
@@ -177,3 +274,26 @@ def test_cycles_toon_bsdf_is_this_model_on_every_covered_pixel(bpy):
     assert covered.sum() > 2000 and band.sum() <= 0.01 * covered.sum(), (covered.sum(), band.sum())
     assert ref[covered].max() > 5.0 and worst < 1e-4  # the glossy band's 1 / (2 (1 - cos s)) ~ 10 at its peak
     assert bounds.share(bound, ref, rgb, covered[..., None] & (ref > 1e-6)) < 0.5
+
+
+@pytest.mark.parametrize("name", ["toon-diffuse", "toon-glossy"])
+def test_cycles_furnace_of_the_audits_toon_is_the_numpy_furnace(bpy, name):
+    """The audit's furnace sphere of each toon under a world of radiance 1, rendered by Cycles' own Toon BSDF
+    (the exact counterpart): the mean over the fully covered pixels is numpy's to 4 standard deviations of
+    the mean plus numpy's stated error, and each pixel within 6 of the stated noise plus the view angles a
+    pixel spans (0.015 near the silhouette), as tests/test_energy.py asks of Lambert and GGX."""
+    from illumination_lab.core import energy
+    from illumination_lab.core.scene import Material
+    from illumination_lab.renderers import furnace
+
+    desc = energy.furnace_scene(Material(ka=0.0, **dict(pictures().furnace_spheres())[name]), (64, 64))
+    cycles = furnace.white_furnace(desc, spp=256)
+    numpy, error = energy.furnace(desc, size=64, nodes=(64, 128))
+    full = (cycles.rgba[..., 3] == 1.0) & (numpy[..., 3] > 0)
+    diff = (cycles.rgba[..., :3] - numpy[..., :3])[full]
+    noise = cycles.settings["noise_rms"]
+    print(f"\n{name}: mean {diff.mean():+.2e}, noise {noise:.2e}, pixels {full.sum()}, numpy's error {error:.1e}")
+    assert 0.0 < noise < 0.01 and full.sum() > 2000
+    assert abs(diff.mean()) < 4 * noise / math.sqrt(full.sum()) + error
+    assert np.sqrt(np.mean(diff**2)) < 1.5 * noise + 1e-4
+    assert np.abs(diff).max() < 6 * noise + 0.015
