@@ -12,6 +12,7 @@ import copy
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 
@@ -401,12 +402,40 @@ def _ladder() -> SphereRow:
     )
 
 
+@cache
+def _phong_vs_principled() -> SphereRow:
+    """T4's three spheres, each followed by its Principled twin fitted in image space (core/convert.py),
+    computed on the first build: the fit takes seconds."""
+    from . import convert  # it renders on T4's scene from here
+
+    t4 = reflection.MODELS["phong"].presets[0]
+    twins = [convert.to_principled(Material(**m)).fitted.material.to_dict() for m in t4.materials]
+    return SphereRow(
+        "phong-vs-principled",
+        "T4; Walter et al. 2007",
+        "T4 beside its Principled twins",
+        "",
+        tuple(m for pair in zip(t4.materials, twins, strict=True) for m in pair),
+        names=tuple(f"{name} {kind}" for name in SPHERE_NAMES for kind in ("Phong", "Principled")),
+    )
+
+
+PHONG_VS_PRINCIPLED = Preset(
+    "phong-vs-principled",
+    "T4; Walter et al. 2007",
+    "T4 beside its Principled twins",
+    "T4's Phong spheres (n 20 / 5 / 40), each followed by its Principled BSDF fitted in image space",
+    lambda res: sphere_row(_phong_vs_principled()).build(res),
+)
+
+
 # Then the scenes each further reflection model declares in its own file (core/reflection), and the
 # comparisons of several models.
 PRESETS: dict[str, Preset] = {
     **SLIDES,
     **{p.name: p for m in reflection.MODELS.values() for p in model_presets(m.name) if p.name not in SLIDES},
     "model-ladder": sphere_row(_ladder()),
+    "phong-vs-principled": PHONG_VS_PRINCIPLED,
 }
 
 
