@@ -79,7 +79,7 @@ def convert_material(mat: bpy.types.Material) -> convert.Conversion:
 
 
 def write_twin(mat: bpy.types.Material, result: convert.Result) -> bpy.types.Material:
-    """The twin as a new material named after its source."""
+    """The twin as a new material named after its source, kept by a fake user (no object uses it yet)."""
     p = result.params
     if "base_color" in p:
         twin = bpy.data.materials.new(f"{mat.name} (Principled)")
@@ -92,10 +92,12 @@ def write_twin(mat: bpy.types.Material, result: convert.Result) -> bpy.types.Mat
         node.inputs["Metallic"].default_value = p["metallic"]
         node.inputs["Specular IOR Level"].default_value = convert.TWIN["specular_ior_level"]
         node.inputs["Diffuse Roughness"].default_value = convert.TWIN["diffuse_roughness"]
+        twin.use_fake_user = True
         return twin
     twin = bpy.data.materials.new(f"{mat.name} (slides)")
     twin["illumination_lab_slides"] = json.dumps({"ka": result.material.ka, **p})
     twin.diffuse_color = (*(p["kd"] * c for c in p["Od"]), 1.0)
+    twin.use_fake_user = True
     return twin
 
 
