@@ -14,7 +14,7 @@ import json
 
 import bpy
 
-from ..core import convert
+from ..core import convert, presets
 from ..core.scene import Material
 from ..nodes.material import illumination_node, read_material
 
@@ -73,9 +73,10 @@ def convert_material(mat: bpy.types.Material) -> convert.Conversion:
     direction = convertible(mat)
     if direction is None:
         raise ValueError(f"material {mat.name!r} has no Principled BSDF and no Illumination Model node")
+    scene = presets.get(convert.SOURCE_PRESET).scene(convert.RESOLUTION)
     if direction == "to principled":
-        return convert.to_principled(read_material(mat))
-    return convert.to_slides(read_principled(principled_node(mat)))
+        return convert.to_principled(read_material(mat), scene)
+    return convert.to_slides(read_principled(principled_node(mat)), scene)
 
 
 def write_twin(mat: bpy.types.Material, result: convert.Result) -> bpy.types.Material:

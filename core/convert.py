@@ -18,17 +18,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import cache
 
 import numpy as np
 
-from . import illumination, metrics, presets, reference, reflection
+from . import illumination, metrics, reference, reflection
 from .camera import view_vectors
 from .reflection.translate import beckmann_alpha, beckmann_roughness, blinn_of_beckmann, phong_exponent
 from .scene import Material
 
 RESOLUTION = (192, 96)  # the centre sphere about 48 pixels across: enough for the highlight of h = 511
-SOURCE_PRESET = "phong-n"  # T4: the slides' layout whose centre sphere every conversion renders on
+SOURCE_PRESET = "phong-n"  # T4: the slides' layout whose centre sphere the callers render on (core/presets.py)
 HARDNESS = (1, 511)  # Blender 2.7x's range of the specular hardness
 IOR_MAX = 10.0  # the gate's largest IOR: F0 = (9 / 11)^2
 TWIN = {"kd": 0.0, "ks": 1.0, "specular": "principled", "metallic": 0.0, "specular_ior_level": 0.5}
@@ -80,9 +79,8 @@ class Sphere:
         return illumination.intensity(self.P, self.N, self.V, m, s.lights, s.ambient, s.options)
 
 
-@cache
-def sphere(resolution: tuple[int, int] = RESOLUTION) -> Sphere:
-    scene = presets.get(SOURCE_PRESET).scene(resolution)
+def sphere(scene) -> Sphere:
+    """The centre sphere of a three-sphere slide scene (core/presets.py's SOURCE_PRESET at RESOLUTION)."""
     g = reference.geometry(scene)
     mask = g["index"] == [ob.name for ob in scene.objects].index("Centre")
     V, Z = view_vectors(scene.camera, g["P"])
@@ -193,9 +191,10 @@ def closed_principled(blinn: float, peak: float, diffuse) -> tuple[float, float,
     return beckmann_roughness(blinn), ior_of_f0(4.0 * alpha * alpha * peak), np.clip(diffuse, 0.0, 1.0)
 
 
-def to_principled(source: Material | Legacy, resolution=RESOLUTION) -> Conversion:
-    """The Principled twin of a slides' material or a Blender 2.7x hardness, closed form and fitted."""
-    s = sphere(tuple(resolution))
+def to_principled(source: Material | Legacy, scene) -> Conversion:
+    """The Principled twin of a slides' material or a Blender 2.7x hardness, closed form and fitted, on the
+    centre sphere of `scene`."""
+    s = sphere(scene)
     if isinstance(source, Legacy):
         image = legacy_intensity(s, source)
         blinn, peak = float(source.hardness), source.intensity * max(source.spec_colour) / 1.1  # N.V = 1
@@ -231,13 +230,13 @@ def _x_of(n: float) -> float:
     return (math.log(min(max(n, N_RANGE[0]), N_RANGE[1])) - math.log(N_RANGE[0])) / math.log(N_RANGE[1] / N_RANGE[0])
 
 
-def to_slides(source: Material, resolution=RESOLUTION) -> Conversion:
+def to_slides(source: Material, scene) -> Conversion:
     """The slides' Phong twin of a Principled material: k_a and O_d kept (its ambient), k_d, k_s, n, O_s
     closed form and fitted. The closed form inverts the forward one: alpha = r^2, n' = 2 / alpha^2 - 2,
     n = phong_exponent(n'); k_s O_s the peak (m c + (1 - m) F0) / (4 alpha^2); k_d O_d the (1 - m) c."""
     if source.specular not in ("principled", "principled-ggx"):
         raise ValueError(f"material's specular model is {source.specular!r}, not a Principled BSDF")
-    s = sphere(tuple(resolution))
+    s = sphere(scene)
     image = s.shade(source)
     p, c = source.params, np.asarray(source.Os) * source.ks
     alpha = max(p["roughness"], 0.01) ** 2

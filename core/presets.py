@@ -406,10 +406,11 @@ def _ladder() -> SphereRow:
 def _phong_vs_principled() -> SphereRow:
     """T4's three spheres, each followed by its Principled twin fitted in image space (core/convert.py),
     computed on the first build: the fit takes seconds."""
-    from . import convert  # it renders on T4's scene from here
+    from . import convert  # imported when first built: the fit is the converter's
 
     t4 = reflection.MODELS["phong"].presets[0]
-    twins = [convert.to_principled(Material(**m)).fitted.material.to_dict() for m in t4.materials]
+    scene = PRESETS[convert.SOURCE_PRESET].scene(convert.RESOLUTION)
+    twins = [convert.to_principled(Material(**m), scene).fitted.material.to_dict() for m in t4.materials]
     return SphereRow(
         "phong-vs-principled",
         "T4; Walter et al. 2007",

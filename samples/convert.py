@@ -32,7 +32,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import lab
 
 PACKAGE = lab.load()
-from illumination_lab.core import convert, exr  # noqa: E402
+from illumination_lab.core import convert, exr, presets  # noqa: E402
 from illumination_lab.core.scene import Material  # noqa: E402
 
 COMMANDS = ("material", "hardness", "principled", "blend", "chart")
@@ -42,6 +42,11 @@ CHART = tuple(int(h) for h in np.unique(np.round(np.geomspace(1, 511, 20))))  # 
 class Parser(argparse.ArgumentParser):
     def error(self, message):  # one line, exit 2, as every entry point does
         self.exit(2, f"convert.py: error: {message}\n")
+
+
+def t4():
+    """The scene each conversion renders on: its centre sphere."""
+    return presets.get(convert.SOURCE_PRESET).scene(convert.RESOLUTION)
 
 
 def colour(text: str) -> tuple[float, float, float]:
@@ -171,7 +176,7 @@ def chart(args) -> int:
     """Hardness 1-511 (intensity 0.5) to roughness: the closed form and the fit, each with its residual."""
     rows = []
     for h in CHART:
-        c = convert.to_principled(convert.Legacy(h))
+        c = convert.to_principled(convert.Legacy(h), t4())
         rows.append(
             {
                 "hardness": h,
@@ -231,16 +236,16 @@ def main(argv: list[str]) -> int:
         return chart(args)
     if args.command == "hardness":
         src = convert.Legacy(int(args.value), args.intensity)
-        print(report("Blender 2.7x hardness -> Principled", convert.to_principled(src)))
+        print(report("Blender 2.7x hardness -> Principled", convert.to_principled(src, t4())))
     elif args.command == "material":
         m = Material(ka=args.ka, kd=args.kd, ks=args.ks, n=args.n, Od=args.Od, Os=args.Os)
-        print(report("slides' Phong -> Principled", convert.to_principled(m)))
+        print(report("slides' Phong -> Principled", convert.to_principled(m, t4())))
     else:
         m = Material(
             ka=0.0, kd=0.0, ks=1.0, Od=args.base, Os=args.base, specular="principled", roughness=args.roughness,
             metallic=args.metallic, eta=args.ior, diffuse_roughness=0.0,
         )  # fmt: skip
-        print(report("Principled -> slides' Phong", convert.to_slides(m)))
+        print(report("Principled -> slides' Phong", convert.to_slides(m, t4())))
     return 0
 
 

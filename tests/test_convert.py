@@ -13,6 +13,7 @@ from illumination_lab.core.scene import Material
 T4 = [Material(**m) for m in reflection.MODELS["phong"].presets[0].materials]
 T5 = [Material(**m) for m in reflection.MODELS["phong"].presets[1].materials]
 HARDNESS = (1, 10, 50, 100, 511)
+SCENE = presets.get(convert.SOURCE_PRESET).scene(convert.RESOLUTION)
 
 
 def walter_roughness(n_blinn: float) -> float:
@@ -28,7 +29,7 @@ def phong_to_blinn(n: float) -> float:
 
 @pytest.mark.parametrize("m", T4 + T5, ids=lambda m: f"ks{m.ks:g}-n{m.n:g}")
 def test_slides_materials_fit_no_worse_than_closed_form(m):
-    c = convert.to_principled(m)
+    c = convert.to_principled(m, SCENE)
     assert c.closed.params["roughness"] == pytest.approx(walter_roughness(phong_to_blinn(m.n)), rel=1e-9)
     assert c.closed.params["base_color"] == pytest.approx((m.kd,) * 3)
     assert c.fitted.rmse <= c.closed.rmse
@@ -37,7 +38,7 @@ def test_slides_materials_fit_no_worse_than_closed_form(m):
 
 @pytest.mark.parametrize("h", HARDNESS)
 def test_hardness_fit_no_worse_than_closed_form(h):
-    c = convert.to_principled(convert.Legacy(h))
+    c = convert.to_principled(convert.Legacy(h), SCENE)
     assert c.closed.params["roughness"] == pytest.approx(walter_roughness(h), rel=1e-9)
     assert c.fitted.rmse <= c.closed.rmse
     for r in (c.closed, c.fitted):
@@ -74,7 +75,7 @@ def blender_spec(inp: float, hard: int) -> float:
 @pytest.mark.parametrize("h", HARDNESS)
 def test_legacy_specular_is_blender_279s_cooktorr(h):
     """The source image against CookTorr_Spec written again from Blender 2.79's C, pixel by pixel."""
-    s = convert.sphere()
+    s = convert.sphere(SCENE)
     src = convert.Legacy(h, intensity=0.7, colour=(0.0, 0.0, 0.0))
     got = convert.legacy_intensity(s, src)[:, 0]
     (light,) = s.scene.lights
@@ -98,7 +99,7 @@ def guards(h: int) -> float:
 def test_residuals_are_the_reference_renderers():
     """The fit's figures are those of the reference renderer's images of T4's centre sphere, rendered once
     as the slide and once with its twin (to float32 rounding, 6e-8 on values in [0, 1])."""
-    c = convert.to_principled(T4[1])
+    c = convert.to_principled(T4[1], SCENE)
     scene = presets.get("phong-n").scene(convert.RESOLUTION)
     images = []
     for m in (T4[1], c.fitted.material):
@@ -114,7 +115,7 @@ def test_residuals_are_the_reference_renderers():
 def test_principled_to_slides_no_worse_than_closed_form(metallic):
     row = reflection.MODELS["principled"].presets[0]
     m = Material(**{**row.materials[0], "metallic": metallic})
-    c = convert.to_slides(m)
+    c = convert.to_slides(m, SCENE)
     alpha = m.roughness**2
     n_blinn = 2.0 / alpha**2 - 2.0  # Walter's inverse
     assert phong_to_blinn(c.closed.params["n"]) == pytest.approx(n_blinn, rel=1e-6)
@@ -135,7 +136,7 @@ def test_hardness_outside_blenders_range_is_refused(h):
 
 def test_a_material_without_principled_is_refused():
     with pytest.raises(ValueError, match="not a Principled BSDF"):
-        convert.to_slides(T4[0])
+        convert.to_slides(T4[0], SCENE)
 
 
 def test_phong_vs_principled_preset():
@@ -144,5 +145,5 @@ def test_phong_vs_principled_preset():
     mats = [desc.materials[o.material] for o in desc.objects]
     assert [m.specular for m in mats] == ["phong", "principled"] * 3
     for source, twin in zip(mats[::2], mats[1::2], strict=True):
-        assert twin.to_dict() == convert.to_principled(source).fitted.material.to_dict()
+        assert twin.to_dict() == convert.to_principled(source, SCENE).fitted.material.to_dict()
     assert "phong-vs-principled" not in presets.SLIDES

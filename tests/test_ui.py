@@ -86,9 +86,9 @@ def test_register_and_unregister_20_times_leave_nothing_behind(bpy, one_sample):
     package = sys.modules["illumination_lab"]
     on = registered_state(bpy)
     n_classes = sum(len(getattr(m, "CLASSES", ())) for m in registered_modules())
-    # 3 property groups, the preferences, 10 operators, 5 menus (presets, main, a model menu per term, match
+    # 3 property groups, the preferences, 11 operators, 5 menus (presets, main, a model menu per term, match
     # with model), 6 panels in each of 2 editors and the Image Editor's pixel panel
-    assert on["classes"] == n_classes == 32 and on["types"] == 10 + 5 + 13
+    assert on["classes"] == n_classes == 33 and on["types"] == 11 + 5 + 13
     assert on["pointers"] == 3 and on["render menu"] == on["image menu"] == 1
     assert on["drivers"] == 10 + 17 + 5  # the point light's 10 sources (S7: 3 position, 3 colour, power, c1-c3),
     # the model's 17 scene values (5 terms, fog on, clamp, Z_A, Z_B, S_A, S_B, I_a and I_B per channel) and
@@ -253,7 +253,7 @@ def test_every_operator_is_in_the_render_menu_so_f3_finds_it(bpy):
         for cls in getattr(m, "CLASSES", ())
         if issubclass(cls, bpy.types.Operator)
     }
-    assert reached == operators and len(operators) == 10
+    assert reached == operators and len(operators) == 11
     for idname in operators:
         prefix, name = idname.split(".")
         cls = getattr(bpy.types, f"{prefix.upper()}_OT_{name}")

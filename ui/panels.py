@@ -19,6 +19,7 @@ from ..nodes.groups import ATTENUATION, BLENDER_LIGHT_KINDS
 from ..nodes.material import illumination_node, models_of
 from ..operators.build_scene import ILLUMINATION_LAB_OT_build_slide_scene as BuildSlideScene
 from ..operators.compare_models import ILLUMINATION_LAB_OT_compare_models as CompareModels
+from ..operators.convert_material import ILLUMINATION_LAB_OT_convert_material as ConvertMaterial
 from ..operators.fog import ILLUMINATION_LAB_OT_fog_from_view as FogFromView
 from ..operators.inspect_pixel import TEXT as PROBE_TEXT
 from ..operators.inspect_pixel import ILLUMINATION_LAB_OT_inspect_pixel as InspectPixel
@@ -71,6 +72,8 @@ class ILLUMINATION_LAB_MT_match(bpy.types.Menu):
     def draw(self, context):
         for name in width_models():
             self.layout.operator(MatchModel.bl_idname, text=reflection.MODELS[name].title).model = name
+        self.layout.separator()
+        self.layout.operator(ConvertMaterial.bl_idname, text="Principled BSDF, fitted in image space")
 
 
 class ILLUMINATION_LAB_MT_main(bpy.types.Menu):
@@ -119,6 +122,8 @@ def draw_material(layout, context) -> None:
     node = illumination_node(mat)
     if node is None:
         layout.label(text="The active object has no slide material", icon="INFO")
+        if ConvertMaterial.poll(context):  # a Principled BSDF: its slides' twin
+            layout.operator(ConvertMaterial.bl_idname, icon="MATERIAL")
         return
     layout.label(text=mat.name, icon="MATERIAL")
     shading = current_shading(node)

@@ -4,6 +4,7 @@ from ..addon import preferences, session
 from ..operators import (
     build_scene,
     compare_models,
+    convert_material,
     fog,
     inspect_pixel,
     lobe,
@@ -25,6 +26,7 @@ MODULES = (
     render_view,
     sheet,
     match_model,
+    convert_material,
     compare_models,
     lobe,
     inspect_pixel,
