@@ -52,7 +52,7 @@ def read_principled(node: bpy.types.Node) -> Material:
         ks=1.0,
         Od=base,
         Os=base,
-        specular="principled" if node.distribution == "MULTI_GGX" else "principled-ggx",
+        specular=convert.PRINCIPLED if node.distribution == "MULTI_GGX" else convert.PRINCIPLED_GGX,
         metallic=float(inputs["Metallic"].default_value),
         roughness=float(inputs["Roughness"].default_value),
         eta=min(max(float(inputs["IOR"].default_value), 1.0), convert.IOR_MAX),

@@ -23,6 +23,7 @@ import numpy as np
 
 from . import illumination, metrics, reference, reflection
 from .camera import view_vectors
+from .reflection import phong, principled
 from .reflection.translate import beckmann_alpha, beckmann_roughness, blinn_of_beckmann, phong_exponent
 from .scene import Material
 
@@ -30,7 +31,8 @@ RESOLUTION = (192, 96)  # the centre sphere about 48 pixels across: enough for t
 SOURCE_PRESET = "phong-n"  # T4: the slides' layout whose centre sphere the callers render on (core/presets.py)
 HARDNESS = (1, 511)  # Blender 2.7x's range of the specular hardness
 IOR_MAX = 10.0  # the gate's largest IOR: F0 = (9 / 11)^2
-TWIN = {"kd": 0.0, "ks": 1.0, "specular": "principled", "metallic": 0.0, "specular_ior_level": 0.5}
+PHONG, PRINCIPLED, PRINCIPLED_GGX = phong.MODEL.name, principled.MODEL.name, principled.MODEL_GGX.name
+TWIN = {"kd": 0.0, "ks": 1.0, "specular": PRINCIPLED, "metallic": 0.0, "specular_ior_level": 0.5}
 TWIN.update({"specular_tint": 1.0, "diffuse_roughness": 0.0})  # Lambert's diffuse layer, as the slides'
 
 
@@ -123,7 +125,7 @@ class Conversion:
 
 
 def _summary(m: Material) -> dict:
-    if m.specular in ("principled", "principled-ggx"):
+    if m.specular in (PRINCIPLED, PRINCIPLED_GGX):
         keys = ("roughness", "eta", "metallic")
         return {"base_color": tuple(m.Os), **{k: m.params[k] for k in keys}}
     return {"kd": m.kd, "ks": m.ks, "n": m.params["n"], "Od": tuple(m.Od), "Os": tuple(m.Os)}
@@ -234,7 +236,7 @@ def to_slides(source: Material, scene) -> Conversion:
     """The slides' Phong twin of a Principled material: k_a and O_d kept (its ambient), k_d, k_s, n, O_s
     closed form and fitted. The closed form inverts the forward one: alpha = r^2, n' = 2 / alpha^2 - 2,
     n = phong_exponent(n'); k_s O_s the peak (m c + (1 - m) F0) / (4 alpha^2); k_d O_d the (1 - m) c."""
-    if source.specular not in ("principled", "principled-ggx"):
+    if source.specular not in (PRINCIPLED, PRINCIPLED_GGX):
         raise ValueError(f"material's specular model is {source.specular!r}, not a Principled BSDF")
     s = sphere(scene)
     image = s.shade(source)
@@ -249,7 +251,7 @@ def to_slides(source: Material, scene) -> Conversion:
     def twin(x):
         ks = float(max(x[2:]))
         Os = tuple(float(v / ks) for v in x[2:]) if ks > 0.0 else (1.0, 1.0, 1.0)
-        return Material(ka=source.ka, Od=tuple(source.Od), kd=float(x[1]), ks=ks, Os=Os, n=_n_of(x[0]))
+        return Material(ka=source.ka, Od=tuple(source.Od), kd=float(x[1]), ks=ks, Os=Os, specular=PHONG, n=_n_of(x[0]))
 
     x0 = np.array([_x_of(phong_exponent(blinn_of_beckmann(alpha))), kd, *peak])
     described = {"roughness": p["roughness"], "eta": p["eta"], "metallic": p["metallic"], "base_color": tuple(c)}

@@ -408,7 +408,7 @@ def _phong_vs_principled() -> SphereRow:
     computed on the first build: the fit takes seconds."""
     from . import convert  # imported when first built: the fit is the converter's
 
-    t4 = reflection.MODELS["phong"].presets[0]
+    t4 = reflection.MODELS[convert.PHONG].presets[0]
     scene = PRESETS[convert.SOURCE_PRESET].scene(convert.RESOLUTION)
     twins = [convert.to_principled(Material(**m), scene).fitted.material.to_dict() for m in t4.materials]
     return SphereRow(

@@ -3,7 +3,7 @@ image space (core/convert.py; docs/models.md, "Conversion"):
 
     python samples/convert.py material --kd 0.4 --ks 0.8 --n 20 [--ka 0.4] [--Od R,G,B] [--Os R,G,B]
     python samples/convert.py hardness 50 [--intensity 0.5]
-    python samples/convert.py principled --base 0.8,0.45,0.2 --roughness 0.6 [--metallic 0] [--ior 1.5]
+    python samples/convert.py to-slides --base 0.8,0.45,0.2 --roughness 0.6 [--metallic 0] [--ior 1.5]
     python samples/convert.py blend FILE.blend --csv OUT.csv [--save-as NEW.blend] [--material NAME ...]
     python samples/convert.py chart --out docs/conversion.png
 
@@ -35,7 +35,7 @@ PACKAGE = lab.load()
 from illumination_lab.core import convert, exr, presets  # noqa: E402
 from illumination_lab.core.scene import Material  # noqa: E402
 
-COMMANDS = ("material", "hardness", "principled", "blend", "chart")
+COMMANDS = ("material", "hardness", "to-slides", "blend", "chart")
 CHART = tuple(int(h) for h in np.unique(np.round(np.geomspace(1, 511, 20))))  # log-spaced hardnesses
 
 
@@ -68,10 +68,10 @@ def arguments(argv: list[str]) -> argparse.Namespace:
         parser.add_argument(f"--{key}", type=float, default=default, help=f"material: {key} (default {default})")
     parser.add_argument("--Od", type=colour, default=(1.0, 1.0, 1.0), help="material: O_d")
     parser.add_argument("--Os", type=colour, default=(1.0, 1.0, 1.0), help="material: O_s")
-    parser.add_argument("--base", type=colour, default=(0.8, 0.8, 0.8), help="principled: Base Color")
-    parser.add_argument("--roughness", type=float, default=0.5, help="principled: Roughness (0-1)")
-    parser.add_argument("--metallic", type=float, default=0.0, help="principled: Metallic (0-1)")
-    parser.add_argument("--ior", type=float, default=1.5, help=f"principled: IOR (1-{convert.IOR_MAX:g})")
+    parser.add_argument("--base", type=colour, default=(0.8, 0.8, 0.8), help="to-slides: Base Color")
+    parser.add_argument("--roughness", type=float, default=0.5, help="to-slides: Roughness (0-1)")
+    parser.add_argument("--metallic", type=float, default=0.0, help="to-slides: Metallic (0-1)")
+    parser.add_argument("--ior", type=float, default=1.5, help=f"to-slides: IOR (1-{convert.IOR_MAX:g})")
     parser.add_argument("--csv", type=Path, help="blend: the report to write")
     parser.add_argument("--save-as", type=Path, help="blend: a NEW path for the file with the twins added")
     parser.add_argument("--material", action="append", help="blend: convert only this material (repeatable)")
@@ -101,7 +101,7 @@ def check(parser, args) -> None:
     elif args.command == "material":
         if not all(0.0 <= v <= 1.0 for v in (args.ka, args.kd, args.ks)) or not 0.0 < args.n <= 1.0e6:
             parser.error("--ka, --kd, --ks must lie in [0, 1] and --n in (0, 1e6]")
-    elif args.command == "principled":
+    elif args.command == "to-slides":
         if not (0.0 <= args.roughness <= 1.0 and 0.0 <= args.metallic <= 1.0 and 1.0 <= args.ior <= convert.IOR_MAX):
             parser.error(f"--roughness, --metallic must lie in [0, 1] and --ior in [1, {convert.IOR_MAX:g}]")
     elif args.command == "blend":
@@ -242,7 +242,7 @@ def main(argv: list[str]) -> int:
         print(report("slides' Phong -> Principled", convert.to_principled(m, t4())))
     else:
         m = Material(
-            ka=0.0, kd=0.0, ks=1.0, Od=args.base, Os=args.base, specular="principled", roughness=args.roughness,
+            ka=0.0, kd=0.0, ks=1.0, Od=args.base, Os=args.base, specular=convert.PRINCIPLED, roughness=args.roughness,
             metallic=args.metallic, eta=args.ior, diffuse_roughness=0.0,
         )  # fmt: skip
         print(report("Principled -> slides' Phong", convert.to_slides(m, t4())))
