@@ -99,8 +99,9 @@ def snapshot(folder: Path) -> dict:
         ("material", "--kd", "0.4", "--ks", "0.8", "--n", "20"),
         ("material", "--ks", "0.4", "--n", "5"),
         ("hardness", "50"),
+        ("to-slides", "--base", "0.8,0.45,0.2", "--metallic", "1"),
     ],
-    ids=["T4 n 20", "T5 k_s 0.4", "hardness 50"],
+    ids=["T4 n 20", "T5 k_s 0.4", "hardness 50", "Principled to slides"],
 )
 def test_both_printed_the_fit_no_worse(args):
     done = run(*args)
