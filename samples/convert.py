@@ -117,9 +117,7 @@ def check(parser, args) -> None:
         _writable(parser, "--csv", args.csv, ".csv")
         if args.save_as is not None:
             _writable(parser, "--save-as", args.save_as, ".blend")
-            if args.save_as.exists() and args.save_as.resolve() in (source.resolve(),):
-                parser.error(f"--save-as {args.save_as}: is the source file; give a new path")
-            if args.save_as.exists():
+            if args.save_as.exists():  # the source among them: it is never written
                 parser.error(f"--save-as {args.save_as}: exists; give a new path")
     elif args.command == "chart":
         if args.out is None:

@@ -1,7 +1,7 @@
 """samples/convert.py: the closed form and the fit printed side by side, a .blend of ten mixed materials
 converted headless (the PyPI bpy) into its CSV with the source byte for byte as it was, and bad input (a
 hardness of 0 or 600, a material with no Principled node, a missing or unreadable file) refused in one
-line, exit 2, nothing written."""
+line, exit 2, nothing written; and Convert Material, the panel's operator, on a slide material."""
 
 import csv
 import hashlib
@@ -188,3 +188,32 @@ def test_bad_blend_input_refused_nothing_written(blend_file, case):
                 else run("blend", source, "--csv", out / "r.csv", *extra), *words)  # fmt: skip
         assert snapshot(out) == before
         assert sha256(blend_file) == before_source
+
+
+# -- the operator (in this process: the suite's bpy fixture) ---------------------------------------------
+
+
+def test_convert_material_operator_adds_the_twin_and_leaves_the_source(bpy):
+    from illumination_lab.addon import build
+    from illumination_lab.core import convert, presets
+    from illumination_lab.nodes.material import read_material
+
+    bpy.ops.illumination_lab.build_slide_scene(preset="phong-n", width=32, height=16)
+    scene = bpy.data.scenes[build.LAB_SCENE]
+    obj = scene.objects["Centre"]
+    before = read_material(obj.active_material).to_dict()
+    with bpy.context.temp_override(scene=scene, object=obj, active_object=obj):
+        assert bpy.ops.illumination_lab.convert_material() == {"FINISHED"}
+    assert read_material(obj.active_material).to_dict() == before
+    want = convert.to_principled(
+        read_material(obj.active_material), presets.get(convert.SOURCE_PRESET).scene(convert.RESOLUTION)
+    ).fitted.params
+    node = next(n for n in bpy.data.materials["centre (Principled)"].node_tree.nodes if n.type == "BSDF_PRINCIPLED")
+    assert node.inputs["Roughness"].default_value == pytest.approx(want["roughness"], rel=1e-6)
+    assert tuple(node.inputs["Base Color"].default_value[:3]) == pytest.approx(want["base_color"], rel=1e-6)
+    plain = bpy.data.objects.new("Cube", bpy.data.meshes.new("Cube"))
+    plain.data.materials.append(bpy.data.materials.new("Plain"))
+    plain.active_material.node_tree.nodes.clear()
+    scene.collection.objects.link(plain)
+    with bpy.context.temp_override(scene=scene, object=plain, active_object=plain):
+        assert not bpy.ops.illumination_lab.convert_material.poll()
