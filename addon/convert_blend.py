@@ -14,11 +14,12 @@ import json
 
 import bpy
 
-from ..core import convert, presets
+from ..core import convert, presets, reflection
 from ..core.scene import Material
-from ..nodes.material import illumination_node, read_material
+from ..nodes.material import illumination_node, models_of, read_material
 
 PRINCIPLED = "BSDF_PRINCIPLED"
+NOTHING = "has no Principled BSDF, nor an Illumination Model node whose specular model has a width"
 COLUMNS = (
     "material",
     "direction",
@@ -63,16 +64,18 @@ def read_principled(node: bpy.types.Node) -> Material:
 
 
 def convertible(mat: bpy.types.Material) -> str | None:
-    """ "to principled", "to slides" or None: what a material converts to."""
-    if illumination_node(mat) is not None:
-        return "to principled"
+    """What a material converts to: "to principled" (a slides' material whose specular model has a width,
+    core/reflection's `widths`), "to slides" (a Principled BSDF) or None."""
+    node = illumination_node(mat)
+    if node is not None:
+        return "to principled" if models_of(node)[1] in reflection.widths() else None
     return "to slides" if principled_node(mat) is not None else None
 
 
 def convert_material(mat: bpy.types.Material) -> convert.Conversion:
     direction = convertible(mat)
     if direction is None:
-        raise ValueError(f"material {mat.name!r} has no Principled BSDF and no Illumination Model node")
+        raise ValueError(f"material {mat.name!r} {NOTHING}")
     scene = presets.get(convert.SOURCE_PRESET).scene(convert.RESOLUTION)
     if direction == "to principled":
         return convert.to_principled(read_material(mat), scene)
@@ -123,11 +126,11 @@ def convert_file(names: list[str] | None = None, twins: bool = False) -> list[di
         chosen = [bpy.data.materials[n] for n in names]
         for mat in chosen:
             if convertible(mat) is None:
-                raise ValueError(f"material {mat.name!r} has no Principled BSDF and no Illumination Model node")
+                raise ValueError(f"material {mat.name!r} {NOTHING}")
     else:
         chosen = [m for m in bpy.data.materials if convertible(m) is not None]
         if not chosen:
-            raise ValueError("the file holds no material with a Principled BSDF or an Illumination Model node")
+            raise ValueError("the file holds no material to convert: every one " + NOTHING)
     rows, results = [], []
     for mat in chosen:
         c = convert_material(mat)

@@ -203,11 +203,15 @@ def to_principled(source: Material | Legacy, scene) -> Conversion:
         diffuse, ambient = source.ref * np.asarray(source.colour), {"ka": 0.0}
         described = {"hardness": source.hardness, "intensity": source.intensity}
     else:
+        widths = reflection.widths()
+        if source.specular not in widths:
+            raise ValueError(f"specular model {source.specular!r} has no width to convert; one of {', '.join(widths)}")
         image = s.shade(source)
-        blinn = reflection.blinn_of(source.specular, source.params[reflection.widths()[source.specular].param])
+        key = widths[source.specular].param
+        blinn = reflection.blinn_of(source.specular, source.params[key])
         peak, diffuse = source.ks * max(source.Os), source.kd * np.asarray(source.Od)
         ambient = {"ka": source.ka, "Od": tuple(source.Od)}
-        described = {"kd": source.kd, "ks": source.ks, "n": source.params.get("n"), "Od": tuple(source.Od)}
+        described = {"kd": source.kd, "ks": source.ks, key: source.params[key], "Od": tuple(source.Od)}
 
     def twin(x):
         ior = 1.0 + x[1] * (IOR_MAX - 1.0)

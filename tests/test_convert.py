@@ -146,3 +146,11 @@ def test_phong_vs_principled_preset():
     for source, twin in zip(mats[::2], mats[1::2], strict=True):
         assert twin.to_dict() == convert.to_principled(source, SCENE).fitted.material.to_dict()
     assert "phong-vs-principled" not in presets.SLIDES
+
+
+def test_any_specular_model_with_a_width_converts_and_one_without_is_refused():
+    ggx = Material(ka=0.4, kd=0.4, ks=0.8, specular="ggx", roughness=0.3)
+    c = convert.to_principled(ggx, SCENE)
+    assert c.source["roughness"] == 0.3 and c.fitted.rmse <= c.closed.rmse
+    with pytest.raises(ValueError, match="no width"):
+        convert.to_principled(Material(ks=0.8, specular=convert.PRINCIPLED), SCENE)
