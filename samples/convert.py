@@ -6,19 +6,22 @@ image space (core/convert.py; docs/models.md, "Conversion"):
     python samples/convert.py to-slides --base 0.8,0.45,0.2 --roughness 0.6 [--metallic 0] [--ior 1.5]
     python samples/convert.py blend FILE.blend --csv OUT.csv [--save-as NEW.blend] [--material NAME ...]
     python samples/convert.py chart --out docs/conversion.png
+    python samples/convert.py pairs --out docs/phong-vs-principled.png
 
 Each prints the closed form's and the fitted twin's parameters with their residuals (max, RMSE, FLIP).
 `blend` converts every material of the file with a Principled BSDF or an Illumination Model node (or
 those named) into a CSV, one row each; it needs Blender: the PyPI bpy, or
 `blender -b FILE.blend --python samples/convert.py -- blend FILE.blend --csv OUT.csv`. The file itself is
 never written: --save-as writes the file with each twin added to a new path. `chart` writes the PNG and
-its CSV beside it (OUT.csv): hardness 1-511 to roughness. Bad input: one line on stderr, exit 2, nothing
-written.
+its CSV beside it (OUT.csv): hardness 1-511 to roughness. `pairs` draws the preset phong-vs-principled:
+T4's spheres and their twins, the same with each pair swapped, and the difference at each place. Bad input:
+one line on stderr, exit 2, nothing written.
 """
 
 from __future__ import annotations
 
 import argparse
+import copy
 import csv
 import io
 import os
@@ -32,10 +35,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import lab
 
 PACKAGE = lab.load()
-from illumination_lab.core import convert, exr, presets  # noqa: E402
+from illumination_lab.core import convert, exr, metrics, presets, reference  # noqa: E402
 from illumination_lab.core.scene import Material  # noqa: E402
 
-COMMANDS = ("material", "hardness", "to-slides", "blend", "chart")
+COMMANDS = ("material", "hardness", "to-slides", "blend", "chart", "pairs")
 CHART = tuple(int(h) for h in np.unique(np.round(np.geomspace(1, 511, 20))))  # log-spaced hardnesses
 
 
@@ -75,7 +78,7 @@ def arguments(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("--csv", type=Path, help="blend: the report to write")
     parser.add_argument("--save-as", type=Path, help="blend: a NEW path for the file with the twins added")
     parser.add_argument("--material", action="append", help="blend: convert only this material (repeatable)")
-    parser.add_argument("--out", type=Path, help="chart: the PNG to write (its CSV beside it)")
+    parser.add_argument("--out", type=Path, help="chart: the PNG to write (its CSV beside it); pairs: the PNG")
     args = parser.parse_args(argv)
     check(parser, args)
     return args
@@ -119,9 +122,9 @@ def check(parser, args) -> None:
             _writable(parser, "--save-as", args.save_as, ".blend")
             if args.save_as.exists():  # the source among them: it is never written
                 parser.error(f"--save-as {args.save_as}: exists; give a new path")
-    elif args.command == "chart":
+    elif args.command in ("chart", "pairs"):
         if args.out is None:
-            parser.error("chart needs --out OUT.png")
+            parser.error(f"{args.command} needs --out OUT.png")
         _writable(parser, "--out", args.out, ".png")
 
 
@@ -226,8 +229,56 @@ def figure(path: Path, rows: list[dict], command: str) -> None:
     plt.close(fig)
 
 
+PAIRS = ("phong-vs-principled", (576, 96))  # the preset and its size: six spheres in a row
+
+
+def pairs(args) -> int:
+    """The preset, again with each Phong sphere and its twin swapped, and |difference| (the heat map of the
+    sheets): each twin seen at its source's place, which is not the centre sphere it was fitted on."""
+    from illumination_lab.sheets import layout
+
+    desc = presets.get(PAIRS[0]).scene(PAIRS[1])
+    swapped = copy.deepcopy(desc)
+    keys = [o.material for o in desc.objects]
+    for a, b in zip(keys[::2], keys[1::2], strict=True):
+        swapped.materials[a], swapped.materials[b] = desc.materials[b], desc.materials[a]
+    first, second = reference.render(desc), reference.render(swapped)
+    index = reference.geometry(desc)["index"]
+    figures = [metrics.errors(first, second, index == k) for k in range(len(keys))]
+    d, _ = layout.difference(first, second)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    line = "; ".join(
+        f"{desc.objects[k].name}: RMSE {figures[k]['rmse']:.4f}, max {figures[k]['max_abs']:.3f}"
+        for k in range(0, len(keys), 2)
+    )
+    fig, rows = plt.subplots(3, 1, figsize=(7.0, 4.4), constrained_layout=True)
+    titles = (
+        "phong-vs-principled: T4's Phong spheres, each followed by its fitted Principled twin",
+        "each pair swapped: the twin at its source's place",
+        f"|difference| (the sheets' log heat map) at each place\n{line}",
+    )
+    for ax, image, title in zip(
+        rows, (layout.srgb(first[..., :3]), layout.srgb(second[..., :3]), layout.heat(d.max(-1))), titles, strict=True
+    ):
+        ax.imshow(image)
+        ax.set_title(title, fontsize=7)
+        ax.set_axis_off()
+    command = shlex.join(["python", "samples/convert.py", "pairs", "--out", str(args.out)])
+    fig.text(0.01, 0.005, command, fontsize=7, family="monospace")
+    exr.replace_atomically(args.out, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
+    plt.close(fig)
+    print(line)
+    return 0
+
+
 def main(argv: list[str]) -> int:
     args = arguments(argv)
+    if args.command == "pairs":
+        return pairs(args)
     if args.command == "blend":
         return blend(args)
     if args.command == "chart":
@@ -240,9 +291,17 @@ def main(argv: list[str]) -> int:
         print(report("slides' Phong -> Principled", convert.to_principled(m, t4())))
     else:
         m = Material(
-            ka=0.0, kd=0.0, ks=1.0, Od=args.base, Os=args.base, specular=convert.PRINCIPLED, roughness=args.roughness,
-            metallic=args.metallic, eta=args.ior, diffuse_roughness=0.0,
-        )  # fmt: skip
+            ka=0.0,
+            kd=0.0,
+            ks=1.0,
+            Od=args.base,
+            Os=args.base,
+            specular=convert.PRINCIPLED,
+            roughness=args.roughness,
+            metallic=args.metallic,
+            eta=args.ior,
+            diffuse_roughness=0.0,
+        )
         print(report("Principled -> slides' Phong", convert.to_slides(m, t4())))
     return 0
 

@@ -2,7 +2,9 @@
 and back, fitted in image space: the closed forms as the papers write them, the fit never worse than the
 closed form, the residuals those of the reference renderer's own images, and bad input refused."""
 
+import csv
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,6 +15,7 @@ from illumination_lab.core.scene import Material
 T4 = [Material(**m) for m in reflection.MODELS["phong"].presets[0].materials]
 T5 = [Material(**m) for m in reflection.MODELS["phong"].presets[1].materials]
 HARDNESS = (1, 10, 50, 100, 511)
+ROOT = Path(__file__).resolve().parents[1]
 SCENE = presets.get(convert.SOURCE_PRESET).scene(convert.RESOLUTION)
 
 
@@ -154,3 +157,16 @@ def test_any_specular_model_with_a_width_converts_and_one_without_is_refused():
     assert c.source["roughness"] == 0.3 and c.fitted.rmse <= c.closed.rmse
     with pytest.raises(ValueError, match="no width"):
         convert.to_principled(Material(ks=0.8, specular=convert.PRINCIPLED), SCENE)
+
+
+def test_the_docs_chart_is_the_converters():
+    """docs/conversion.csv (samples/convert.py chart): hardness 1-511 log-spaced, and its ends recomputed
+    now give the same numbers (the CSV holds each float's repr: the same float64 arithmetic, exact)."""
+    rows = list(csv.DictReader((ROOT / "docs" / "conversion.csv").open()))
+    assert [int(r["hardness"]) for r in rows] == sorted({round(float(h)) for h in np.geomspace(1, 511, 20)})
+    for r in (rows[0], rows[-1]):
+        c = convert.to_principled(convert.Legacy(int(r["hardness"])), SCENE)
+        for name, result in (("closed", c.closed), ("fitted", c.fitted)):
+            assert float(r[f"{name}_roughness"]) == result.params["roughness"]
+            assert float(r[f"{name}_rmse"]) == result.rmse
+    assert (ROOT / "docs" / "conversion.png").stat().st_size > 0

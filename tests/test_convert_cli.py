@@ -217,3 +217,20 @@ def test_convert_material_operator_adds_the_twin_and_leaves_the_source(bpy):
     scene.collection.objects.link(plain)
     with bpy.context.temp_override(scene=scene, object=plain, active_object=plain):
         assert not bpy.ops.illumination_lab.convert_material.poll()
+
+
+def test_pairs_draws_the_preset_and_its_differences(tmp_path):
+    """Each pair's figures as metrics.errors gives them on the preset's render and its swapped twin's."""
+    from illumination_lab.core import metrics, presets, reference
+
+    done = run("pairs", "--out", tmp_path / "pairs.png")
+    assert done.returncode == 0, done.stderr
+    assert (tmp_path / "pairs.png").stat().st_size > 0
+    desc = presets.get("phong-vs-principled").scene((576, 96))
+    swapped = presets.get("phong-vs-principled").scene((576, 96))
+    keys = [o.material for o in desc.objects]
+    swapped.materials[keys[0]], swapped.materials[keys[1]] = desc.materials[keys[1]], desc.materials[keys[0]]
+    index = reference.geometry(desc)["index"]
+    e = metrics.errors(reference.render(desc), reference.render(swapped), index == 0)
+    assert rmse_lines(done.stdout)[0] == pytest.approx(e["rmse"], abs=5e-5)  # printed to 4 decimals
+    refused(run("pairs"), "pairs needs --out")
