@@ -35,7 +35,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import lab
 
 PACKAGE = lab.load()
-from illumination_lab.core import convert, exr, metrics, presets, reference  # noqa: E402
+from illumination_lab.core import convert, exr, interrupt, metrics, presets, reference  # noqa: E402
 from illumination_lab.core.scene import Material  # noqa: E402
 
 COMMANDS = ("material", "hardness", "to-slides", "blend", "chart", "pairs")
@@ -143,15 +143,21 @@ def report(title: str, c: convert.Conversion) -> str:
     return "\n".join(lines)
 
 
-def write_csv(path: Path, rows: list[dict], columns) -> None:
+def csv_text(rows: list[dict], columns) -> str:
     text = io.StringIO()
     writer = csv.DictWriter(text, fieldnames=list(columns), lineterminator="\n")
     writer.writeheader()
     writer.writerows(rows)
-    exr.replace_atomically(path, lambda tmp: tmp.write_text(text.getvalue()))
+    return text.getvalue()
+
+
+def write_csv(path: Path, rows: list[dict], columns) -> None:
+    text = csv_text(rows, columns)
+    exr.replace_atomically(path, lambda tmp: tmp.write_text(text))
 
 
 def blend(args) -> int:
+    interrupt.blender_calls()  # from here a signal is recorded, and checked before anything is written
     import bpy
 
     from illumination_lab.addon import convert_blend
@@ -163,6 +169,7 @@ def blend(args) -> int:
         rows = convert_blend.convert_file(args.material, twins=args.save_as is not None)
     except ValueError as err:
         Parser().error(f"{args.value}: {err}")
+    interrupt.check()
     if args.save_as is not None:
         target = args.save_as.resolve()
         exr.replace_atomically(target, lambda tmp: bpy.ops.wm.save_as_mainfile(filepath=str(tmp), copy=True))
@@ -193,8 +200,13 @@ def chart(args) -> int:
                 "fitted_flip": c.fitted.flip,
             }
         )
-    figure(args.out, rows, shlex.join(["python", "samples/convert.py", "chart", "--out", str(args.out)]))
-    write_csv(args.out.with_suffix(".csv"), rows, rows[0].keys())
+    fig = figure(rows, shlex.join(["python", "samples/convert.py", "chart", "--out", str(args.out)]))
+    interrupt.check()
+
+    def save(tmp):
+        fig.savefig(tmp, dpi=110, format="png")
+
+    exr.commit_pair(args.out, save, args.out.with_suffix(".csv"), csv_text(rows, rows[0].keys()))
     for r in rows:
         print(
             f"h {r['hardness']:3d}: roughness closed {r['closed_roughness']:.3f} (RMSE {r['closed_rmse']:.4f}),"
@@ -203,7 +215,8 @@ def chart(args) -> int:
     return 0
 
 
-def figure(path: Path, rows: list[dict], command: str) -> None:
+def figure(rows: list[dict], command: str):
+    """The chart as a matplotlib figure."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -225,8 +238,7 @@ def figure(path: Path, rows: list[dict], command: str) -> None:
     bottom.set_ylabel("residual")
     bottom.legend(ncol=3, fontsize=8)
     fig.text(0.01, 0.005, command, fontsize=7, family="monospace")
-    exr.replace_atomically(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
-    plt.close(fig)
+    return fig
 
 
 PAIRS = ("phong-vs-principled", (576, 96))  # the preset and its size: six spheres in a row
@@ -276,7 +288,15 @@ def pairs(args) -> int:
 
 
 def main(argv: list[str]) -> int:
-    args = arguments(argv)
+    interrupt.catch()
+    try:
+        return command(arguments(argv))
+    except interrupt.Interrupted as err:
+        print(f"convert.py: interrupted by {err}: nothing written", file=sys.stderr)
+        return err.exit_code
+
+
+def command(args) -> int:
     if args.command == "pairs":
         return pairs(args)
     if args.command == "blend":
