@@ -25,7 +25,8 @@ from . import illumination, metrics, reference, reflection
 from .camera import view_vectors
 from .reflection import phong, principled
 from .reflection.translate import beckmann_alpha, beckmann_roughness, blinn_of_beckmann, phong_exponent
-from .scene import Material
+from .scene import Material, Scene
+from .vectors import normalize
 
 RESOLUTION = (192, 96)  # the centre sphere about 48 pixels across: enough for the highlight of h = 511
 SOURCE_PRESET = "phong-n"  # T4: the slides' layout whose centre sphere the callers render on (core/presets.py)
@@ -58,14 +59,13 @@ class Legacy:
 
 @dataclass(frozen=True)
 class Sphere:
-    """The pixels the conversion compares: the centre sphere's points, normals, view vectors and depths."""
+    """The pixels the conversion compares: the centre sphere's points, normals and view vectors."""
 
-    scene: object
+    scene: Scene
     mask: np.ndarray
     P: np.ndarray
     N: np.ndarray
     V: np.ndarray
-    Z: np.ndarray
 
     def image(self, I: np.ndarray) -> np.ndarray:
         """RGBA over the sphere's bounding box: the intensities I (one per masked pixel) clamped (S11)."""
@@ -81,20 +81,21 @@ class Sphere:
         return illumination.intensity(self.P, self.N, self.V, m, s.lights, s.ambient, s.options)
 
 
-def sphere(scene) -> Sphere:
-    """The centre sphere of a three-sphere slide scene (core/presets.py's SOURCE_PRESET at RESOLUTION)."""
+def sphere(scene: Scene) -> Sphere:
+    """The centre sphere of a three-sphere slide scene: the callers give the preset SOURCE_PRESET at
+    RESOLUTION (core/presets.py, which imports this module)."""
     g = reference.geometry(scene)
     mask = g["index"] == [ob.name for ob in scene.objects].index("Centre")
-    V, Z = view_vectors(scene.camera, g["P"])
-    return Sphere(scene, mask, g["P"][mask], g["N"][mask], V[mask], Z[mask])
+    V, _ = view_vectors(scene.camera, g["P"])
+    return Sphere(scene, mask, g["P"][mask], g["N"][mask], V[mask])
 
 
 def legacy_intensity(s: Sphere, src: Legacy) -> np.ndarray:
     """Blender 2.79's shadeoutput.c: Lambert `ref` colour (N.L) plus CookTorr_Spec, (N.H)^h / (0.1 + N.V)
     where N.H > 0, times the intensity and the specular colour, each times the light, on the lit side."""
     (light,) = s.scene.lights
-    L = illumination.normalize(np.asarray(light.location) - s.P)
-    H = illumination.normalize(L + s.V)
+    L = normalize(np.asarray(light.location) - s.P)
+    H = normalize(L + s.V)
     NL = np.sum(s.N * L, axis=-1, keepdims=True)
     NH = np.maximum(np.sum(s.N * H, axis=-1, keepdims=True), 0.0)
     NV = np.maximum(np.sum(s.N * s.V, axis=-1, keepdims=True), 0.0)
@@ -193,7 +194,7 @@ def closed_principled(blinn: float, peak: float, diffuse) -> tuple[float, float,
     return beckmann_roughness(blinn), ior_of_f0(4.0 * alpha * alpha * peak), np.clip(diffuse, 0.0, 1.0)
 
 
-def to_principled(source: Material | Legacy, scene) -> Conversion:
+def to_principled(source: Material | Legacy, scene: Scene) -> Conversion:
     """The Principled twin of a slides' material or a Blender 2.7x hardness, closed form and fitted, on the
     centre sphere of `scene`."""
     s = sphere(scene)
@@ -236,7 +237,7 @@ def _x_of(n: float) -> float:
     return (math.log(min(max(n, N_RANGE[0]), N_RANGE[1])) - math.log(N_RANGE[0])) / math.log(N_RANGE[1] / N_RANGE[0])
 
 
-def to_slides(source: Material, scene) -> Conversion:
+def to_slides(source: Material, scene: Scene) -> Conversion:
     """The slides' Phong twin of a Principled material: k_a and O_d kept (its ambient), k_d, k_s, n, O_s
     closed form and fitted. The closed form inverts the forward one: alpha = r^2, n' = 2 / alpha^2 - 2,
     n = phong_exponent(n'); k_s O_s the peak (m c + (1 - m) F0) / (4 alpha^2); k_d O_d the (1 - m) c."""
