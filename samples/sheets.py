@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import argparse
 import datetime
-import functools
 import os
 import re
 import shlex
@@ -276,32 +275,54 @@ def difference_cell(r: int, c: int, row, first: str, column: str, base, outcome,
     return cell, figures, line
 
 
-def assemble(p: plans.Plan, tasks, outcomes, renders: Path, store: cells.Cache, executor: str = "local"):
+def assemble(p: plans.Plan, tasks, outcomes, renders: Path, store: cells.Cache, executor: str = "local", jobs: int = 1):
     """The grid of cells, row by row (renders, then the differences of p.differences(), by default from the
     first column), then the plan's pictures, with the records of the renders and of the comparisons, and the
-    CSV table; each render is exported to `renders`."""
+    CSV table; each render is exported to `renders`. The figures not in the cache are computed in `jobs`
+    worker processes (FLIP holds the GIL), each distinct pair once, as the renders are exported here."""
     renders.mkdir(exist_ok=True)
     n = p.width
+
+    def pair(r: int, a: int, b: int) -> tuple[str, str] | None:
+        """The render keys of row r's columns a and b, or None where either render failed."""
+        both = outcomes[r * n + a].rgba is not None and outcomes[r * n + b].rgba is not None
+        return (tasks[r * n + a].key, tasks[r * n + b].key) if both else None
+
+    images = {}  # render keys -> the two renders, each distinct pair once
+    for r in range(len(p.rows)):
+        for a, b in p.differences():
+            if pair(r, a, b):
+                images.setdefault(pair(r, a, b), (outcomes[r * n + a].rgba, outcomes[r * n + b].rgba))
+    figures = {keys: store.figures(*keys) for keys in images}
+    missing = [keys for keys, known in figures.items() if known is None]
+    rendered = []
+
+    def export() -> None:
+        for r, row in enumerate(p.rows):
+            for c in range(n):
+                _, column, title = p.cell(r, c)
+                i = r * n + c
+                rendered.append(
+                    render_cell(r, c, row, column, title, p.stem(r, c), tasks[i], outcomes[i], renders, executor)
+                )
+
+    computed = executors.map_in_processes(metrics.compare, [images[keys] for keys in missing], jobs, export)
+    for keys, measured in zip(missing, computed, strict=True):
+        store.put_figures(*keys, measured)
+        figures[keys] = measured
     grid, records, comparisons, table = [], [], [], []
     for r, row in enumerate(p.rows):
-        results, line = outcomes[r * n : (r + 1) * n], []
-        titles = [p.cell(r, c)[2] for c in range(n)]
-        for c in range(n):
-            column = p.cell(r, c)[1]
-            cell, record, csv_line = render_cell(
-                r, c, row, column, titles[c], p.stem(r, c), tasks[r * n + c], results[c], renders, executor
-            )
+        line = []
+        for cell, record, csv_line in rendered[r * n : (r + 1) * n]:
             line.append(cell)
             records.append(record)
             table.append(csv_line)
         for k, (a, b) in enumerate(p.differences()):
-            base, other, measured = results[a], results[b], None
-            if base.rgba is not None and other.rgba is not None:
-                compare = functools.partial(metrics.compare, base.rgba, other.rgba)
-                measured = store.figures(tasks[r * n + a].key, tasks[r * n + b].key, compare)
-            cell, figures, csv_line = difference_cell(r, n + k, row, titles[a], titles[b], base, other, measured)
+            titles = p.cell(r, a)[2], p.cell(r, b)[2]
+            base, other, measured = outcomes[r * n + a], outcomes[r * n + b], figures.get(pair(r, a, b))
+            cell, comparison, csv_line = difference_cell(r, n + k, row, *titles, base, other, measured)
             line.append(cell)
-            comparisons.append(figures)
+            comparisons.append(comparison)
             table.append(csv_line)
         grid.append(line)
     if p.pictures:
@@ -350,7 +371,9 @@ def build(args, argv: list[str], p: plans.Plan, executor) -> int:
     outcomes = cells.run(tasks, executor, store, progress_printer(p))
     interrupt.check()  # nothing published after a signal recorded during the cells
     rendered = time.perf_counter()
-    grid, records, comparisons, table = assemble(p, tasks, outcomes, args.out / "renders", store, executor.name)
+    grid, records, comparisons, table = assemble(
+        p, tasks, outcomes, args.out / "renders", store, executor.name, args.jobs
+    )
     blender = (cells.blender_version() if needs_blender else None) or "not used"
     command = rebuild_command(argv)
     today = datetime.date.today().isoformat()

@@ -130,11 +130,9 @@ class Cache:
     def _damaged(self, what: str, err: BaseException, again: str) -> None:
         self.note(f"cache: {what} is damaged ({one_line(err)}); {again}")
 
-    def figures(self, key_a: str, key_b: str, compute: Callable[[], dict]) -> dict:
-        """compute() (the figures comparing renders key_a and key_b), or what it gave before: keyed by both
-        render keys, the metrics module's source and the FLIP version. FLIP takes most of a cached sheet's
-        time, so an unchanged sheet recomputes nothing. An entry is used only if it names that key (its
-        `identity`) and holds numbers by name."""
+    def _figures_path(self, key_a: str, key_b: str) -> tuple[str, Path | None]:
+        """The figures entry of renders key_a and key_b: keyed by both render keys, the metrics module's
+        source and the FLIP version."""
         identity = [
             key_a,
             key_b,
@@ -142,25 +140,34 @@ class Cache:
             importlib.metadata.version("flip-evaluator"),
         ]
         digest = _sha256(json.dumps(identity))
-        path = None if self.folder is None else self.folder / f"figures-{digest}.json"
-        if path is not None and path.is_file():
-            try:
-                entry = json.loads(path.read_text())  # Python's json keeps inf (PSNR of equal images) as Infinity
-                if not isinstance(entry, dict) or entry.get("identity") != digest:
-                    raise ValueError("not the entry of these two renders")
-                figures = entry.get("figures")
-                if not isinstance(figures, dict) or not figures or not all(map(_is_number, figures.values())):
-                    raise ValueError("its figures are not numbers by name")
-                self.figure_hits += 1
-                return figures
-            except (OSError, ValueError) as err:
-                self._damaged(path.name, err, "computing the figures again")
-        figures = compute()
+        return digest, None if self.folder is None else self.folder / f"figures-{digest}.json"
+
+    def figures(self, key_a: str, key_b: str) -> dict | None:
+        """The figures comparing renders key_a and key_b, as computed before (put_figures), or None. FLIP
+        takes most of a cached sheet's time, so an unchanged sheet recomputes nothing. An entry is used only
+        if it names that key (its `identity`) and holds numbers by name."""
+        digest, path = self._figures_path(key_a, key_b)
+        if path is None or not path.is_file():
+            return None
+        try:
+            entry = json.loads(path.read_text())  # Python's json keeps inf (PSNR of equal images) as Infinity
+            if not isinstance(entry, dict) or entry.get("identity") != digest:
+                raise ValueError("not the entry of these two renders")
+            figures = entry.get("figures")
+            if not isinstance(figures, dict) or not figures or not all(map(_is_number, figures.values())):
+                raise ValueError("its figures are not numbers by name")
+            self.figure_hits += 1
+            return figures
+        except (OSError, ValueError) as err:
+            self._damaged(path.name, err, "computing the figures again")
+            return None
+
+    def put_figures(self, key_a: str, key_b: str, figures: dict) -> None:
+        digest, path = self._figures_path(key_a, key_b)
         if path is not None:
             self.folder.mkdir(parents=True, exist_ok=True)
             text = json.dumps({"identity": digest, "figures": figures})
             exr.replace_atomically(path, lambda tmp: tmp.write_text(text))
-        return figures
 
     def get(self, task: Task) -> Outcome | None:
         """The render of `task` from the cache, or None. Used only if it is the render its key names: a record

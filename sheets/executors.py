@@ -64,10 +64,7 @@ class Local:
                 yield key, cells.render(task)
             return
         workers = min(self.jobs, len(tasks))
-        threads = max(1, (os.cpu_count() or 1) // workers)
-        init = (os.getpid(), needs_blender, threads)
-        pool = ProcessPoolExecutor(workers, get_context("spawn"), _init_worker, init)
-        try:
+        with processes(workers, needs_blender, max(1, (os.cpu_count() or 1) // workers)) as pool:
             with _sigint_blocked():  # the workers spawn at submit and inherit the mask: Ctrl-C is the sheet's
                 futures = {pool.submit(cells.render, task): key for key, task in tasks.items()}
             for future in as_completed(futures):
@@ -76,12 +73,36 @@ class Local:
                 except BrokenProcessPool as err:  # a worker died (a crash in Blender): its cells fail, not the sheet
                     outcome = cells.Outcome(None, error=f"worker process died: {cells.one_line(err)}")
                 yield futures[future], outcome
-        except BaseException:  # Ctrl-C, SystemExit (core.exr's SIGTERM), the caller gone: stop the renders
-            for process in pool._processes.values():  # Python 3.14 has pool.kill_workers()
-                process.kill()
-            raise
-        finally:
-            pool.shutdown(cancel_futures=True)
+
+
+@contextlib.contextmanager
+def processes(workers: int, needs_blender: bool = False, threads: int = 1) -> Iterator[ProcessPoolExecutor]:
+    """A pool of `workers` spawn processes, Blender loaded in each where `needs_blender`, that die with the
+    sheet: killed on Ctrl-C, SystemExit (core.exr's SIGTERM), the caller gone or any exception here."""
+    pool = ProcessPoolExecutor(workers, get_context("spawn"), _init_worker, (os.getpid(), needs_blender, threads))
+    try:
+        yield pool
+    except BaseException:
+        for process in pool._processes.values():  # Python 3.14 has pool.kill_workers()
+            process.kill()
+        raise
+    finally:
+        pool.shutdown(cancel_futures=True)
+
+
+def map_in_processes(fn: Callable, jobs: list[tuple], workers: int, meanwhile: Callable[[], None]) -> list:
+    """[fn(*args) for args in jobs], in `workers` spawn processes without Blender where that can help (fn
+    holds the GIL: FLIP), with meanwhile() run here as they compute; else all here. The same values either
+    way: fn is a function of its arguments alone."""
+    workers = min(workers, len(jobs))
+    if workers <= 1 or cells.serial_reason():
+        meanwhile()
+        return [fn(*args) for args in jobs]
+    with processes(workers) as pool:
+        with _sigint_blocked():
+            futures = [pool.submit(fn, *args) for args in jobs]
+        meanwhile()
+        return [future.result() for future in futures]
 
 
 @contextlib.contextmanager
