@@ -12,6 +12,7 @@ $(STAMP): requirements.txt
 	$(PY) -m pip check
 	touch $(STAMP)
 
+# The deck at the README picture's cells (256 x 128); `samples/demo.py --size 512 256` is the detailed one.
 demo: $(STAMP)
 	$(PY) samples/demo.py --out out
 

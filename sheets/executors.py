@@ -1,5 +1,6 @@
 """Where a sheet's cells render: `local` (this process, or spawn worker processes on this machine) or `dask`
-(the workers of a Dask cluster, on any number of machines; docs/dask.md).
+(the workers of a Dask cluster, on any number of machines; docs/dask.md). The sheet's figures are computed
+on this machine, in spawn processes without Blender (`map_in_processes`: FLIP holds the GIL).
 
 Both have one method, render(tasks, needs_blender), that cells.run calls: it takes the cells still to render
 by content key and yields (key, Outcome) as each finishes, in any order. cells.run writes each into the
