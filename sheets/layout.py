@@ -24,6 +24,7 @@ import math
 import os
 import signal
 import threading
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -286,9 +287,9 @@ def csv_text(table: list[dict], command: str) -> str:
 
 def save(composed: Composed, stem: Path, record: dict, table: list[dict]) -> dict[str, Path]:
     """Write STEM.png, STEM.exr, STEM.json (`record`) and STEM.csv (`table`) as one set: each under a
-    temporary name first (core.exr's), then the four renamed into place holding a lock on the folder, with
-    SIGINT and SIGTERM held until the last, so two sheets saving one STEM at once, or an interrupt, leave
-    the four files of one run, never a mix."""
+    temporary name first (core.exr's; the four at once, in threads), then the four renamed into place
+    holding a lock on the folder, with SIGINT and SIGTERM held until the last, so two sheets saving one
+    STEM at once, or an interrupt, leave the four files of one run, never a mix."""
     stem = Path(stem)
     text = json.dumps(json_safe(record), indent=1, allow_nan=False) + "\n"
     table_text = csv_text(table, record.get("command", ""))
@@ -302,8 +303,10 @@ def save(composed: Composed, stem: Path, record: dict, table: list[dict]) -> dic
     temporaries = {ext: stem.with_name(f".{stem.name}.partial-{os.getpid()}.{ext}") for ext in writes}
     exr.remove_stale_temporaries(stem.parent)
     try:
-        for ext, write in writes.items():
-            write(temporaries[ext])
+        # side by side: OpenImageIO lets the GIL go while it encodes; leaving the block waits for every write
+        with ThreadPoolExecutor(len(writes)) as pool:
+            for future in [pool.submit(write, temporaries[ext]) for ext, write in writes.items()]:
+                future.result()
         with _folder_locked(stem.parent), _signals_deferred():
             for ext in writes:
                 os.replace(temporaries[ext], paths[ext])
