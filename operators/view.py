@@ -9,7 +9,6 @@ renderer gets the scene's description, read back and validated, exactly as the c
 
 from __future__ import annotations
 
-import contextlib
 from pathlib import Path
 
 import bpy
@@ -17,46 +16,13 @@ import bpy
 from ..addon import describe, preferences
 from ..core import exr
 from ..core.scene import Scene
+from ..renderers.live import plain_values, render_settings_kept  # noqa: F401  (plain_values: the tests read it here)
 from ..renderers.passes import configure_emission_path, render_passes
 from ..renderers.registry import RENDERERS
 from ..renderers.result import Result
 
 LIVE = "nodes"  # the renderer whose result is the scene's own shading: rendered in place
 RENDER_FOLDER = "renders"
-SIMPLE_TYPES = {"BOOLEAN", "INT", "FLOAT", "STRING", "ENUM"}
-
-
-def _copy(prop, value):
-    if isinstance(value, set):  # an enum flag
-        return set(value)
-    return tuple(value) if getattr(prop, "is_array", False) else value
-
-
-def plain_values(struct) -> dict:
-    """The struct's settable plain values (flags, numbers, strings, enums), copied."""
-    return {
-        p.identifier: _copy(p, getattr(struct, p.identifier))
-        for p in struct.bl_rna.properties
-        if not p.is_readonly and p.type in SIMPLE_TYPES
-    }
-
-
-@contextlib.contextmanager
-def render_settings_kept(scene: bpy.types.Scene):
-    """Put back every render, Cycles, colour, output and pass setting and object pass index afterwards."""
-    structs = [scene.render, scene.render.image_settings, scene.cycles, scene.view_settings, *scene.view_layers]
-    saved = [plain_values(s) for s in structs]
-    indices = {o: o.pass_index for o in scene.objects}
-    try:
-        yield
-    finally:
-        for struct, values in zip(structs, saved, strict=True):
-            now = plain_values(struct)
-            for key, value in values.items():  # only what changed: the rest may be read-only in context
-                if now[key] != value:
-                    setattr(struct, key, value)
-        for obj, index in indices.items():
-            obj.pass_index = index
 
 
 def render_live(scene: bpy.types.Scene, desc: Scene, spp: int = 1) -> Result:

@@ -5,7 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 TARGETS = (0.01, 0.005)  # RMSE levels of the time-to-error study
-STUDIES = ("models",)  # beyond the renderers: the reflection models' costs (models.py)
+STUDIES = ("models", "live", "command-line")  # beyond the renderers: the reflection models' costs (models.py),
+# the live edits and the command line's fixed costs (live.py)
 PATH_ORDER = (  # every registered renderer has a plan, and so has each study (plans.PLANS; tests/test_bench.py)
     "reference",
     "nodes",
@@ -46,6 +47,7 @@ class Config:
     max_point_seconds: float  # ...while the next point's render is predicted to take no longer than this
     memory_renders: int
     memory_size: int
+    sweep_renders: int  # renders of the command-line study's sweep in one process
     plans: tuple[SizePlan, ...]
     presets: dict[str, str] = field(
         default_factory=lambda: {"local": "rgb", "shadows": "shadows", "whitted": "whitted"}
@@ -60,6 +62,7 @@ FULL = Config(
     max_point_seconds=20.0,
     memory_renders=100,
     memory_size=256,
+    sweep_renders=4,
     plans=(
         SizePlan(
             256,
@@ -93,6 +96,7 @@ QUICK = Config(
     max_point_seconds=2.0,
     memory_renders=6,
     memory_size=48,
+    sweep_renders=2,
     plans=(
         SizePlan(
             64,

@@ -14,6 +14,7 @@ from illumination_lab.renderers.result import Result
 
 from .config import WHITTED_DEPTH, SizePlan
 from .cycles_plans import CYCLES_PATHS, plan_cycles
+from .live import plan_command_line, plan_live
 from .models import plan_models
 from .references import Converged
 from .scenes import scene, tessellated
@@ -144,4 +145,6 @@ PLANS: dict[str, Callable[[Bench, SizePlan], None]] = {
     "projected-shadow": plan_projected,
     "eevee": plan_eevee,
     "models": plan_models,
+    "live": plan_live,
+    "command-line": plan_command_line,
 }

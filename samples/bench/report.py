@@ -50,6 +50,8 @@ def new(command: str, cfg: Config, b: Bench, load_start: list[float] | None) -> 
         "converged": b.refs.converged,
         "skipped": b.skipped,
         "models": b.models,
+        "live": b.live,
+        "command_line": b.command_line,
         "memory": None,
     }
 

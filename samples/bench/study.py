@@ -29,6 +29,8 @@ class Bench:
     skipped: list[dict] = field(default_factory=list)
     baseline: dict = field(default_factory=dict)  # (preset, size) -> numpy reference wall time
     models: list[dict] = field(default_factory=list)  # the reflection models' rows (models.plan_models)
+    live: list[dict] = field(default_factory=list)  # a row per kind of edit (live.plan_live)
+    command_line: list[dict] = field(default_factory=list)  # render.py and a sweep (live.plan_command_line)
     refs: References = field(default_factory=References)
 
     def desc(self, key: str, size: int):
