@@ -19,7 +19,6 @@ room for; a full disk when it happens, the previous files kept). SIGINT, SIGTERM
 from __future__ import annotations
 
 import argparse
-import atexit
 import json
 import sys
 from pathlib import Path
@@ -27,9 +26,16 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import lab
 
-PACKAGE = lab.load()
+lab.load()
 from illumination_lab.core import exr, interrupt  # noqa: E402
-from illumination_lab.renderers.registry import OPTIONS, RENDERERS, CannotRender, conflict, stated_options  # noqa: E402  (importing it needs no bpy)
+from illumination_lab.renderers.registry import (  # noqa: E402  (importing it needs no bpy)
+    OPTIONS,
+    RENDERERS,
+    CannotRender,
+    conflict,
+    prepare_blender,
+    stated_options,
+)
 
 
 class Parser(argparse.ArgumentParser):
@@ -176,11 +182,7 @@ def render(argv: list[str]) -> int:
         Parser().error(f"--renderer {args.renderer} cannot render {args.preset or args.scene}: {reason}")
     if renderer.needs_blender:
         interrupt.blender_calls()
-        import bpy
-
-        bpy.ops.wm.read_factory_settings(use_empty=True)
-        PACKAGE.register()
-        atexit.register(PACKAGE.unregister)  # bpy 4.2 crashes at exit while an add-on's classes are registered
+        prepare_blender()  # the add-on's data side alone, as a render worker: its interface costs start-up time
     too_big = lab.too_big(*desc.camera.resolution)  # with bpy mapped, where it renders in Blender
     if too_big:
         Parser().error(f"--size: {too_big}")

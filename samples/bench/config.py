@@ -47,7 +47,8 @@ class Config:
     max_point_seconds: float  # ...while the next point's render is predicted to take no longer than this
     memory_renders: int
     memory_size: int
-    sweep_renders: int  # renders of the command-line study's sweep in one process
+    sweep_renders: int  # renders of the command-line study's sweep in one process...
+    command_line_runs: int  # ...and its rounds (each starts four processes)
     plans: tuple[SizePlan, ...]
     presets: dict[str, str] = field(
         default_factory=lambda: {"local": "rgb", "shadows": "shadows", "whitted": "whitted"}
@@ -63,6 +64,7 @@ FULL = Config(
     memory_renders=100,
     memory_size=256,
     sweep_renders=4,
+    command_line_runs=5,
     plans=(
         SizePlan(
             256,
@@ -97,6 +99,7 @@ QUICK = Config(
     memory_renders=6,
     memory_size=48,
     sweep_renders=2,
+    command_line_runs=1,
     plans=(
         SizePlan(
             64,

@@ -132,42 +132,47 @@ def plan_command_line(b: Bench, plan: SizePlan) -> None:
     at plan.size x plan.size / 2 (issue 24: 512 x 256 at 512)."""
     w, h = plan.size, plan.size // 2
     n = b.config.sweep_renders
-    values = ",".join(str(5 * (k + 1)) for k in range(n))
     with tempfile.TemporaryDirectory(prefix="il-bench-cli-") as tmp:
         out = Path(tmp) / "rgb.exr"
         render = [sys.executable, str(SAMPLES / "render.py"), "--preset", "rgb", "--renderer", "nodes"]
         render += ["--size", str(w), str(h), "--out", str(out)]
-        sweep = [sys.executable, str(SAMPLES / "sheets.py"), "sweep", "--sweep", f"n={values}", "--preset", "rgb"]
-        sweep += ["--renderers", "nodes", "--jobs", "1", "--no-cache", "--size", str(w), str(h), "--out", tmp]
-        start_up = [sys.executable, "-c", "import bpy"]
-        ends, alone, builds, starts, sweeps = [], [], [], [], []
-        for _ in range(b.config.runs):
-            starts.append(_run(start_up))
-            ends.append(_run(render))
+
+        def sweep(renders: int) -> list[str]:
+            values = ",".join(str(5 * (k + 1)) for k in range(renders))
+            cmd = [sys.executable, str(SAMPLES / "sheets.py"), "sweep", "--sweep", f"n={values}", "--preset", "rgb"]
+            return [*cmd, "--renderers", "nodes", "--jobs", "1", "--no-cache", "--size", str(w), str(h), "--out", tmp]
+
+        runs = {"bpy": [], "render.py": [], "render": [], "build": [], "sweep 1": [], "sweep N": []}
+        for _ in range(b.config.command_line_runs):
+            runs["bpy"].append(_run([sys.executable, "-c", "import bpy"]))
+            runs["render.py"].append(_run(render))
             record = json.loads(out.with_suffix(".json").read_text())
-            alone.append(record["render_seconds"])
-            builds.append(record["render"]["build_seconds"])
-            sweeps.append(_run(sweep))
-    med = statistics.median
+            runs["render"].append(record["render_seconds"])
+            runs["build"].append(record["render"]["build_seconds"])
+            runs["sweep 1"].append(_run(sweep(1)))
+            runs["sweep N"].append(_run(sweep(n)))
+    med = {key: statistics.median(v) for key, v in runs.items()}
+    one = med["build"] + med["render"]
     row = {
         "size": f"{w}x{h}",
-        "runs": b.config.runs,
-        "end_to_end_s": med(ends),
-        "render_s": med(alone),
-        "build_s": med(builds),
-        "bpy_start_s": med(starts),
-        "fixed_s": med(ends) - med(alone),
-        "end_to_end_ratio": med(ends) / med(alone),
+        "runs": b.config.command_line_runs,
+        "end_to_end_s": med["render.py"],
+        "render_s": med["render"],
+        "build_s": med["build"],
+        "bpy_start_s": med["bpy"],
+        "fixed_s": med["render.py"] - one,
+        "end_to_end_ratio": med["render.py"] / med["render"],
         "sweep_renders": n,
-        "sweep_s": med(sweeps),
-        "sweep_per_render_s": med(sweeps) / n,
-        "sweep_ratio": med(sweeps) / (n * med(ends)),  # against N runs of render.py
-        "sweep_render_ratio": med(sweeps) / (n * (med(builds) + med(alone))),  # against N builds + renders
+        "sweep_1_s": med["sweep 1"],
+        "sweep_s": med["sweep N"],
+        "sweep_ratio": med["sweep N"] / (n * med["render.py"]),  # against N runs of render.py
+        "sweep_marginal_s": (med["sweep N"] - med["sweep 1"]) / (n - 1),  # a render more in the sweep
+        "sweep_marginal_ratio": (med["sweep N"] - med["sweep 1"]) / (n - 1) / one,  # against a build + render
     }
     b.command_line.append(row)
     print(
         f"  render.py {w}x{h}: {row['end_to_end_s']:.2f} s end to end, render alone {row['render_s']:.3f} s "
-        f"(bpy start-up {row['bpy_start_s']:.2f} s); sweep of {n}: {row['sweep_s']:.2f} s "
-        f"= {row['sweep_ratio']:.2f} x {n} separate runs",
+        f"(bpy start-up {row['bpy_start_s']:.2f} s); sweep of {n}: {row['sweep_s']:.2f} s = {row['sweep_ratio']:.2f} "
+        f"x {n} runs of render.py, each render more {row['sweep_marginal_ratio']:.2f} x a build + render",
         flush=True,
     )

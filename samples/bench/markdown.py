@@ -6,6 +6,7 @@ import math
 from collections.abc import Iterable
 
 from .config import KNOBS
+from .live import TARGET_S
 
 PHASES = ["pre-sync", "sync", "scene update", "shaders", "kernels", "bvh", "sampling", "exr write"]
 SETUP = ("pre-sync", "sync", "scene update", "shaders", "kernels", "bvh")  # a render's cost before sampling
@@ -295,6 +296,75 @@ def models(rows: list[dict]) -> list[str]:
     return section("Reflection models: cost and error by path", *intro) + table(header, map(model_row, rows))
 
 
+LIVE_STEPS = ("edit", "cycles sync", "cycles sampling", "save", "read")  # where an edit's frame goes
+
+
+def live_steps(phases: dict) -> dict[str, float]:
+    """An edit's frame in steps: the property set, Cycles' sync and sampling (its render less sampling is
+    its sync, depsgraph and driver evaluation included), the Render Result's save and read."""
+    sampling = phases.get("cycles sampling", 0.0)
+    return {
+        "edit": phases["edit"],
+        "cycles sync": phases["render"] - sampling,
+        "cycles sampling": sampling,
+        "save": phases["save"],
+        "read": phases["read"],
+    }
+
+
+def live(rows: list[dict]) -> list[str]:
+    """A row per kind of edit: edit-to-frame latency against the one-shot render (samples/bench/live.py)."""
+    if not rows:
+        return []
+    intro = (
+        f"Each kind of edit of `{rows[0]['preset']}`'s live groups: the wall time from the property set to the"
+        " next frame's pixels in numpy (renderers/live.py: no rebuild, Cycles' session kept, the Combined"
+        " pass alone read from the Render Result), the median over the rounds; in each round the one-shot"
+        " build + render of the same scene (the `nodes` renderer) is timed too, and the ratio is to its median."
+        f" Target: at most {TARGET_S} s at 512 x 512 (issue 24).",
+    )
+    header = ["edit", "size", "latency", "one-shot build + render", "latency / one-shot"]
+    rows_out = [
+        [r["edit"], r["size"], f"{r['latency_s']:.3f} s", f"{r['one_shot_s']:.3f} s", f"{r['ratio']:.2f}"]
+        + [f"{v:.3f}" for v in live_steps(r["phases"]).values()]
+        for r in rows
+    ]
+    return section("Live edits: edit to frame", *intro) + table(header + [f"{s} (s)" for s in LIVE_STEPS], rows_out)
+
+
+def command_line(rows: list[dict]) -> list[str]:
+    """samples/render.py end to end against the render alone, and a sweep of N in one process."""
+    if not rows:
+        return []
+    intro = (
+        "`samples/render.py --preset rgb --renderer nodes` end to end in a fresh process (interpreter and bpy"
+        " start-up, build, render, EXR write), against its render alone as its JSON records it; `python -c"
+        " 'import bpy'` alone; and `samples/sheets.py sweep --jobs 1 --no-cache` of N renders in one process"
+        " (the sheet's assembly included) against N runs of render.py; and each render more in the sweep,"
+        " (sweep of N - sweep of 1) / (N - 1), against one build + render.",
+    )
+    header = ["size", "end to end", "build", "render", "bpy start-up", "end to end / render"]
+    header += ["sweep of 1", "sweep of N", "sweep / N render.py runs", "a render more"]
+    header.append("a render more / build + render")
+    out = [
+        [
+            r["size"],
+            f"{r['end_to_end_s']:.2f} s",
+            f"{r['build_s']:.3f} s",
+            f"{r['render_s']:.3f} s",
+            f"{r['bpy_start_s']:.2f} s",
+            f"{r['end_to_end_ratio']:.1f}",
+            f"{r['sweep_1_s']:.2f} s",
+            f"{r['sweep_renders']}: {r['sweep_s']:.2f} s",
+            f"{r['sweep_ratio']:.2f}",
+            f"{r['sweep_marginal_s']:.3f} s",
+            f"{r['sweep_marginal_ratio']:.2f}",
+        ]
+        for r in rows
+    ]
+    return section("The command line's fixed costs", *intro) + table(header, out)
+
+
 def point_row(p: dict) -> list:
     return [
         p["path"],
@@ -323,6 +393,7 @@ def markdown(report: dict) -> str:
     lines += node_path(nodes) + tessellation(nodes) + time_to_error(report)
     lines += cycles_profile(report["points"]) + converged(report["converged"]) + memory(report.get("memory"))
     lines += models(report.get("models") or [])
+    lines += live(report.get("live") or []) + command_line(report.get("command_line") or [])
     for s in report["skipped"]:
         lines += ["", f"Not measured: {s['path']} at {s['size']}: {s['reason']}"]
     return "\n".join(lines + every_point(report["points"])) + "\n"

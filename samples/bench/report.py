@@ -17,6 +17,7 @@ import lab
 
 from . import markdown, plot, time_to_error
 from .config import TARGETS, Config
+from .live import TARGET_S
 from .study import Bench
 
 CSV_FIELDS = (
@@ -151,9 +152,22 @@ def memory_targets(report: dict) -> list[dict]:
     return out
 
 
+def live_targets(report: dict) -> list[dict]:
+    out = []
+    for r in report.get("live") or []:
+        if r["size"] == "512x512":
+            text = (
+                f"live edit `{r['edit']}` on `{r['preset']}` {r['size']}: {r['latency_s']:.3f} s to the frame, "
+                f"{r['ratio']:.2f} x the one-shot build + render ({r['one_shot_s']:.3f} s; target <= {TARGET_S} s)"
+            )
+            target = f"the frame after a live edit in at most {TARGET_S} s at 512x512"
+            out.append(verdict(target, r["latency_s"], r["latency_s"] <= TARGET_S, text))
+    return out
+
+
 def targets(report: dict) -> list[dict]:
-    """The issue's three targets, as measured (reported, never asserted)."""
-    return speed_targets(report) + node_targets(report) + memory_targets(report)
+    """The issues' targets, as measured (reported, never asserted)."""
+    return speed_targets(report) + node_targets(report) + memory_targets(report) + live_targets(report)
 
 
 def write_csv(points, path: Path) -> None:
