@@ -23,9 +23,9 @@ def lab_scene(bpy):
 
 @pytest.mark.parametrize("kind", list(EDITS))
 def test_the_frame_after_an_edit_is_a_fresh_render_of_the_edited_scene(lab_scene, kind):
-    # The same Cycles kernel on the same shader at the same pixel centres: a fresh session (the one-shot
-    # path's multilayer EXR, persistent data off) gives the same float32 values, so the bound is float32's
-    # rounding of the values read back (2^-24 relative; values here below 2: atol 2^-22).
+    # The same Cycles kernel on the same shader at the same pixel centres, both read back losslessly as
+    # float32: a fresh session (the one-shot path's multilayer EXR, persistent data off) gives the same
+    # bits (docs/conventions.md, "The live frame"; measured: 0.0 apart on every kind of edit).
     from illumination_lab.renderers.live import LiveFrames, plain_values
     from illumination_lab.renderers.passes import configure_emission_path
 
@@ -43,4 +43,4 @@ def test_the_frame_after_an_edit_is_a_fresh_render_of_the_edited_scene(lab_scene
     configure_emission_path(lab_scene)  # the one-shot path, in a fresh Cycles session
     fresh = render_nodes_in_place().rgba
     assert frame.shape == fresh.shape == (*SIZE[::-1], 4)
-    np.testing.assert_allclose(frame, fresh, rtol=0, atol=2.0**-22)
+    np.testing.assert_array_equal(frame, fresh)
