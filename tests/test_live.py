@@ -2,6 +2,12 @@
 render of the edited scene, so the fast path (no rebuild, Cycles' session kept, no multilayer EXR) is
 right, not just fast; and leaving it frees what it held."""
 
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -44,3 +50,25 @@ def test_the_frame_after_an_edit_is_a_fresh_render_of_the_edited_scene(lab_scene
     fresh = render_nodes_in_place().rgba
     assert frame.shape == fresh.shape == (*SIZE[::-1], 4)
     np.testing.assert_array_equal(frame, fresh)
+
+
+def test_the_benchmark_times_every_kind_of_edit_and_the_command_line(tmp_path):
+    # The quick harness's two studies on a tiny image (docs/bench.md, "Live edits"): a row per kind of edit
+    # whose steps add up to no more than its latency, and render.py's end to end beyond its render alone.
+    script = Path(__file__).resolve().parents[1] / "samples" / "bench_render.py"
+    cmd = [sys.executable, str(script), "--quick", "--sizes", "32", "--runs", "1", "--memory-renders", "0"]
+    done = subprocess.run(
+        [*cmd, "--paths", "live,command-line", "--out", str(tmp_path)], capture_output=True, text=True
+    )
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    report = json.loads((tmp_path / "bench.json").read_text())
+    assert [r["edit"] for r in report["live"]] == list(EDITS)
+    for r in report["live"]:
+        assert r["size"] == "32x32" and r["latency_s"] > 0.0 and math.isfinite(r["ratio"]) and r["ratio"] > 0.0
+        steps = sum(v for k, v in r["phases"].items() if not k.startswith("cycles "))
+        assert 0.0 < steps <= r["latency_s"] + 1e-9 and r["phases"]["cycles sampling"] > 0.0, r
+    (row,) = report["command_line"]
+    assert row["size"] == "32x16" and row["end_to_end_s"] > row["bpy_start_s"] > 0.0
+    assert row["end_to_end_s"] > row["build_s"] + row["render_s"] > 0.0 and row["sweep_s"] > 0.0
+    text = (tmp_path / "bench.md").read_text()
+    assert "## Live edits: edit to frame" in text and "## The command line's fixed costs" in text
