@@ -3,11 +3,12 @@ command line's fixed costs"):
 
 - `live`: the edit-to-frame latency of the live groups (renderers/live.py) per kind of edit: the wall time
   from the property set to the frame's pixels in numpy, the median of the run's rounds, each round also
-  timing the one-shot build + render of the same scene (the `nodes` renderer, live groups), so each
+  timing the one-shot build + render of the same scene (the `nodes` renderer as shipped), so each
   latency is a ratio to it;
 - `command-line`: `samples/render.py` for one node render, end to end in a fresh process (interpreter and
   bpy start-up, build, render, write), against the render alone as its own JSON records it; and a sweep
-  of N renders in one process (`samples/sheets.py sweep --jobs 1`) against N renders.
+  of N renders in one process (`samples/sheets.py sweep --jobs 1`) against N runs of render.py, and each
+  render more in it against one run of the renderer in this process.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from pathlib import Path
 from illumination_lab.renderers.registry import RENDERERS
 
 from .config import SizePlan
+from .scenes import scene
 from .study import Bench
 
 SAMPLES = Path(__file__).resolve().parents[1]
@@ -142,8 +144,13 @@ def plan_command_line(b: Bench, plan: SizePlan) -> None:
             cmd = [sys.executable, str(SAMPLES / "sheets.py"), "sweep", "--sweep", f"n={values}", "--preset", "rgb"]
             return [*cmd, "--renderers", "nodes", "--jobs", "1", "--no-cache", "--size", str(w), str(h), "--out", tmp]
 
-        runs = {"bpy": [], "render.py": [], "render": [], "build": [], "sweep 1": [], "sweep N": []}
+        runs = {"bpy": [], "render.py": [], "render": [], "build": [], "sweep 1": [], "sweep N": [], "run": []}
+        desc = scene("rgb", w, h)
+        RENDERERS["nodes"].run(desc)  # warm-up of the in-process run
         for _ in range(b.config.command_line_runs):
+            start = time.perf_counter()
+            RENDERERS["nodes"].run(desc)  # what a sweep's cell renders: build, render, EXR read, in this process
+            runs["run"].append(time.perf_counter() - start)
             runs["bpy"].append(_run([sys.executable, "-c", "import bpy"]))
             runs["render.py"].append(_run(render))
             record = json.loads(out.with_suffix(".json").read_text())
@@ -152,7 +159,6 @@ def plan_command_line(b: Bench, plan: SizePlan) -> None:
             runs["sweep 1"].append(_run(sweep(1)))
             runs["sweep N"].append(_run(sweep(n)))
     med = {key: statistics.median(v) for key, v in runs.items()}
-    one = med["build"] + med["render"]
     row = {
         "size": f"{w}x{h}",
         "runs": b.config.command_line_runs,
@@ -160,19 +166,20 @@ def plan_command_line(b: Bench, plan: SizePlan) -> None:
         "render_s": med["render"],
         "build_s": med["build"],
         "bpy_start_s": med["bpy"],
-        "fixed_s": med["render.py"] - one,
+        "fixed_s": med["render.py"] - med["build"] - med["render"],
         "end_to_end_ratio": med["render.py"] / med["render"],
         "sweep_renders": n,
         "sweep_1_s": med["sweep 1"],
         "sweep_s": med["sweep N"],
         "sweep_ratio": med["sweep N"] / (n * med["render.py"]),  # against N runs of render.py
         "sweep_marginal_s": (med["sweep N"] - med["sweep 1"]) / (n - 1),  # a render more in the sweep
-        "sweep_marginal_ratio": (med["sweep N"] - med["sweep 1"]) / (n - 1) / one,  # against a build + render
+        "run_s": med["run"],
+        "sweep_marginal_ratio": (med["sweep N"] - med["sweep 1"]) / (n - 1) / med["run"],  # against a run here
     }
     b.command_line.append(row)
     print(
         f"  render.py {w}x{h}: {row['end_to_end_s']:.2f} s end to end, render alone {row['render_s']:.3f} s "
         f"(bpy start-up {row['bpy_start_s']:.2f} s); sweep of {n}: {row['sweep_s']:.2f} s = {row['sweep_ratio']:.2f} "
-        f"x {n} runs of render.py, each render more {row['sweep_marginal_ratio']:.2f} x a build + render",
+        f"x {n} runs of render.py, each render more {row['sweep_marginal_ratio']:.2f} x a run here",
         flush=True,
     )

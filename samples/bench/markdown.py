@@ -341,11 +341,12 @@ def command_line(rows: list[dict]) -> list[str]:
         " start-up, build, render, EXR write), against its render alone as its JSON records it; `python -c"
         " 'import bpy'` alone; and `samples/sheets.py sweep --jobs 1 --no-cache` of N renders in one process"
         " (the sheet's assembly included) against N runs of render.py; and each render more in the sweep,"
-        " (sweep of N - sweep of 1) / (N - 1), against one build + render.",
+        " (sweep of N - sweep of 1) / (N - 1), against one in-process run of the `nodes` renderer here (build,"
+        " render and its multilayer EXR read: what a cell renders).",
     )
     header = ["size", "end to end", "build", "render", "bpy start-up", "end to end / render"]
     header += ["sweep of 1", "sweep of N", "sweep / N render.py runs", "a render more"]
-    header.append("a render more / build + render")
+    header += ["a run here", "a render more / a run here"]
     out = [
         [
             r["size"],
@@ -358,6 +359,7 @@ def command_line(rows: list[dict]) -> list[str]:
             f"{r['sweep_renders']}: {r['sweep_s']:.2f} s",
             f"{r['sweep_ratio']:.2f}",
             f"{r['sweep_marginal_s']:.3f} s",
+            f"{r['run_s']:.3f} s",
             f"{r['sweep_marginal_ratio']:.2f}",
         ]
         for r in rows

@@ -4,9 +4,9 @@ from illumination_lab.core import presets
 from illumination_lab.core.scene import Scene
 
 
-def scene(preset: str, size: int) -> Scene:
-    """The preset's scene at size x size pixels."""
-    return presets.get(preset).scene((size, size))
+def scene(preset: str, size: int, height: int | None = None) -> Scene:
+    """The preset's scene at size x size pixels (size x height where given)."""
+    return presets.get(preset).scene((size, size if height is None else height))
 
 
 def tessellated(desc: Scene, segments: int) -> Scene:
