@@ -16,7 +16,7 @@ import bpy
 from ..addon import describe, preferences
 from ..core import exr
 from ..core.scene import Scene
-from ..renderers.live import plain_values, render_settings_kept  # noqa: F401  (plain_values: the tests read it here)
+from ..renderers.live import render_settings_kept
 from ..renderers.passes import configure_emission_path, render_passes
 from ..renderers.registry import RENDERERS
 from ..renderers.result import Result

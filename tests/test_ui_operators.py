@@ -15,6 +15,7 @@ from illumination_lab.core import exr, parameters, reference
 from illumination_lab.core.scene import Scene
 from illumination_lab.operators import render_view, view
 from illumination_lab.operators.shading import SHADING_ITEMS, ILLUMINATION_LAB_OT_set_shading
+from illumination_lab.renderers.live import plain_values
 from illumination_lab.renderers.registry import RENDERERS
 
 SIZE = (64, 32)
@@ -195,10 +196,10 @@ def test_render_view_writes_exr_and_a_record_and_loads_the_image(bpy, out):
 
 def test_render_view_renders_the_node_path_in_place_and_puts_the_settings_back(bpy, out):
     scene = lab(bpy, "phong-n")
-    before = [view.plain_values(s) for s in (scene.render, scene.cycles, scene.view_settings)]
+    before = [plain_values(s) for s in (scene.render, scene.cycles, scene.view_settings)]
     names = sorted(o.name for o in bpy.data.objects)
     bpy.ops.illumination_lab.render_view(renderer="nodes")
-    assert [view.plain_values(s) for s in (scene.render, scene.cycles, scene.view_settings)] == before
+    assert [plain_values(s) for s in (scene.render, scene.cycles, scene.view_settings)] == before
     assert sorted(o.name for o in bpy.data.objects) == names  # nothing rebuilt
     rgba = exr.read(out / "renders" / "Illumination_Lab-nodes.exr")
     analytic = reference.render(describe(scene))
