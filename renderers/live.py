@@ -88,12 +88,16 @@ class LiveFrames:
     def __enter__(self) -> LiveFrames:
         scene = self.scene
         self.kept.enter_context(render_settings_kept(scene))
-        configure_emission_path(scene, self.spp)
-        layer = scene.view_layers[0]
-        layer.use_pass_position = layer.use_pass_normal = layer.use_pass_object_index = layer.use_pass_z = False
-        single_layer_exr(scene)
-        scene.render.use_persistent_data = True
-        self.folder = Path(tempfile.mkdtemp(prefix="il-live-"))
+        try:
+            configure_emission_path(scene, self.spp)
+            layer = scene.view_layers[0]
+            layer.use_pass_position = layer.use_pass_normal = layer.use_pass_object_index = layer.use_pass_z = False
+            single_layer_exr(scene)
+            scene.render.use_persistent_data = True
+            self.folder = Path(tempfile.mkdtemp(prefix="il-live-"))
+        except BaseException:  # __exit__ does not run after a failed __enter__: the settings go back here
+            self.kept.close()
+            raise
         return self
 
     def __exit__(self, *exc) -> None:

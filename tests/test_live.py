@@ -72,3 +72,18 @@ def test_the_benchmark_times_every_kind_of_edit_and_the_command_line(tmp_path):
     assert row["end_to_end_s"] > row["build_s"] + row["render_s"] > 0.0 and row["sweep_s"] > 0.0
     text = (tmp_path / "bench.md").read_text()
     assert "## Live edits: edit to frame" in text and "## The command line's fixed costs" in text
+
+
+def test_frames_that_cannot_start_leave_the_scene_as_it_was(lab_scene, tmp_path, monkeypatch):
+    # No folder for the frames (a temporary directory that is not there): one error, every setting back.
+    import tempfile
+
+    from illumination_lab.renderers.live import LiveFrames, plain_values
+
+    structs = (lab_scene.render, lab_scene.render.image_settings, lab_scene.cycles, lab_scene.view_layers[0])
+    settings = [plain_values(s) for s in structs]
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path / "missing"))
+    frames = LiveFrames(lab_scene)  # held: its garbage collection would put the settings back by itself
+    with pytest.raises(FileNotFoundError), frames:
+        pass
+    assert [plain_values(s) for s in structs] == settings and frames.folder is None
