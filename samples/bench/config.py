@@ -5,7 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 TARGETS = (0.01, 0.005)  # RMSE levels of the time-to-error study
-STUDIES = ("models",)  # beyond the renderers: the reflection models' costs (models.py)
+STUDIES = ("models", "live", "command-line")  # beyond the renderers: the reflection models' costs (models.py),
+# the live edits and the command line's fixed costs (live.py)
 PATH_ORDER = (  # every registered renderer has a plan, and so has each study (plans.PLANS; tests/test_bench.py)
     "reference",
     "nodes",
@@ -46,6 +47,8 @@ class Config:
     max_point_seconds: float  # ...while the next point's render is predicted to take no longer than this
     memory_renders: int
     memory_size: int
+    sweep_renders: int  # renders of the command-line study's sweep in one process...
+    command_line_runs: int  # ...and its rounds (each starts four processes)
     plans: tuple[SizePlan, ...]
     presets: dict[str, str] = field(
         default_factory=lambda: {"local": "rgb", "shadows": "shadows", "whitted": "whitted"}
@@ -60,6 +63,8 @@ FULL = Config(
     max_point_seconds=20.0,
     memory_renders=100,
     memory_size=256,
+    sweep_renders=4,
+    command_line_runs=5,
     plans=(
         SizePlan(
             256,
@@ -93,6 +98,8 @@ QUICK = Config(
     max_point_seconds=2.0,
     memory_renders=6,
     memory_size=48,
+    sweep_renders=2,
+    command_line_runs=1,
     plans=(
         SizePlan(
             64,
