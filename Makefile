@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint stress bench package test-compat dask test-dask clean
+.PHONY: demo test lint stress bench package test-compat dask test-dask mitsuba test-mitsuba clean
 
 $(STAMP): requirements.txt
 	$(PYTHON) -m venv $(VENV)
@@ -69,6 +69,25 @@ dask: $(DASK_STAMP)
 # The tests that start a real Dask cluster on loopback (a scheduler, 2 workers; `make test` skips them).
 test-dask: $(DASK_STAMP)
 	$(PY) -m pytest -q -m dask tests/test_dask.py
+
+# The optional Mitsuba 3 renderers (docs/mitsuba.md): mitsuba and drjit into .venv, beside bpy's numpy. Their
+# LLVM variant needs libLLVM 19 (Debian 12's default LLVM 15 aborts in it): installed with apt where this
+# runs as root and it is missing; without it the renderers run Mitsuba's scalar variant.
+MITSUBA_STAMP := $(VENV)/.installed-mitsuba
+LIBLLVM19 := $(firstword $(wildcard /usr/lib/llvm-19/lib/libLLVM.so.19.1 /usr/lib/*/libLLVM.so.19.1))
+$(MITSUBA_STAMP): $(STAMP) requirements-mitsuba.txt
+	$(PY) -m pip install --quiet -r requirements-mitsuba.txt
+	$(PY) -m pip check
+	@if [ -z "$(LIBLLVM19)" ] && [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+		apt-get update -qq && apt-get install -y -qq libllvm19 || echo "no libllvm19: Mitsuba's scalar variant"; \
+	fi
+	touch $@
+
+mitsuba: $(MITSUBA_STAMP)
+
+# Mitsuba against the numpy reference (tests/test_mitsuba.py; `make test` skips them without the extra).
+test-mitsuba: $(MITSUBA_STAMP)
+	$(PY) -m pytest -q -m mitsuba tests/test_mitsuba.py
 
 clean:
 	rm -rf out dist .pytest_cache .ruff_cache
