@@ -8,10 +8,11 @@ Each renderer lives in a module of this package and is imported only when it run
 from __future__ import annotations
 
 import importlib
+import importlib.util
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from ..core import presets
+from ..core import presets, reflection
 from .result import Result
 
 
@@ -102,6 +103,34 @@ def eevee_limits(desc) -> str | None:
     """EEVEE has no light node trees: the materials carry one light's term-matching factor (renderers/eevee.py)."""
     if len(desc.lights) != 1:
         return f"the EEVEE shadow-map path is term-matched for exactly one light; this scene has {len(desc.lights)}"
+    return None
+
+
+MITSUBA_INSTALL = "Mitsuba 3 is not installed (an optional extra): `make mitsuba` installs it (docs/mitsuba.md)"
+
+
+def mitsuba_missing() -> str | None:
+    """Why Mitsuba cannot run here, in one line, or None (looked up, not imported)."""
+    try:
+        return None if importlib.util.find_spec("mitsuba") else MITSUBA_INSTALL
+    except ValueError:  # blocked (None in sys.modules), as a test hides it
+        return MITSUBA_INSTALL
+
+
+def mitsuba_limits(desc) -> str | None:
+    """The Mitsuba paths (renderers/mitsuba.py): the extra installed, and shapes and textures it converts."""
+    missing = mitsuba_missing()
+    if missing:
+        return missing
+    for i, ob in enumerate(desc.objects):
+        if ob.shape not in ("sphere", "plane"):
+            return f"objects[{i}] is a {ob.shape}: Mitsuba here renders analytic spheres and planes"
+        if ob.shape == "sphere" and desc.materials[ob.material].checker > 0:
+            return f"objects[{i}] is a sphere with a checker: Mitsuba here checkers planes only"
+    for name, m in desc.materials.items():
+        for term in reflection.TERMS:
+            if reflection.MODELS[getattr(m, term)].mitsuba is None:
+                return f"materials[{name!r}].{term} = {getattr(m, term)!r} has no Mitsuba BSDF yet"
     return None
 
 
@@ -202,6 +231,14 @@ RENDERERS: dict[str, Renderer] = {
             True,
             (),
             projected_limits,
+        ),
+        Renderer(
+            "mitsuba-direct",
+            "Mitsuba 3 direct light, no shadows: the local terms, one ray through each pixel's centre",
+            lazy("mitsuba", "render_direct"),
+            False,
+            (),
+            mitsuba_limits,
         ),
     )
 }

@@ -131,3 +131,7 @@ class ReflectionModel:
     # What its term claims as a BRDF's pi f (N.L) (tests/test_model_harness.py checks both either way):
     reciprocal: bool = True  # f(L, V) = f(V, L); the slides' (R.V)^n and (N.H)^n, without N.L, are not
     bounded: bool = True  # its directional albedo stays at most 1 over its parameters' range
+    # Its BRDF as a Mitsuba 3 plugin (renderers/mitsuba.py): (params, the term's colour as a Mitsuba texture
+    # dict) -> the plugin's dict for mi.load_dict, a BSDF whose eval f cos is the term over pi; the model file
+    # imports mitsuba only when called (the caller has set the variant). None: no Mitsuba BSDF yet.
+    mitsuba: Callable[[dict, tuple], dict] | None = None

@@ -13,6 +13,11 @@ def numpy(d, colour, params):
     return colour * np.maximum(d.NL, 0.0)
 
 
+def mitsuba(params, colour):
+    """Mitsuba's own `diffuse`: f = colour / pi, both sides (the reference shades the side the viewer sees)."""
+    return {"type": "twosided", "bsdf": {"type": "diffuse", "reflectance": colour}}
+
+
 def nodes(g, d, colour, params):
     return g.scale(colour, g.math("MAXIMUM", d.NL, 0.0, label="max(N·L, 0)"), label="k_d O_d (N·L)")
 
@@ -25,6 +30,7 @@ MODEL = ReflectionModel(
     params=(),
     numpy=numpy,
     nodes=nodes,
+    mitsuba=mitsuba,
     showcase=Showcase("Diffuse", furnace={}),
     counterpart=Counterpart(
         "ShaderNodeBsdfDiffuse",

@@ -1,0 +1,221 @@
+"""Mitsuba 3 beside Cycles (issue 25, docs/mitsuba.md): the scene description as a Mitsuba scene (analytic
+spheres, rectangles for planes, the camera, the lights), each term its model's Mitsuba BSDF
+(core/reflection: Lambert is Mitsuba's `diffuse`, Phong a BSDF written in Python).
+
+`mitsuba-direct` is the counterpart of `cycles-matched`: the local terms, direct light only, no shadows.
+Mitsuba's own camera makes one ray per pixel through its exact centre (sensor.sample_ray at the centre's
+film position: no sampler, no noise); Mitsuba intersects it; for each light, Mitsuba's emitter gives the
+direction and the radiance, and each term's BSDF its f cos, so a pixel is the sum over the lights of
+I_L pi f cos (docs/conventions.md) with no shadow ray. The emitters hold pi I_L; a point or spot light's
+1 / d^2 is undone by d^2 (Mitsuba's lights fall off, the slides' do not), and f_at (S7) and Warn's
+(-L.D)^p (S12) are applied on top, as Cycles' light node trees apply them. The ambient term and k_i
+are the local term of the camera ray's pixel; fog (S8) and saturation (S11) the post step of every path.
+
+The optional extra (`make mitsuba`): without it the registry refuses before any work (registry.py,
+`mitsuba_limits`).
+"""
+
+from __future__ import annotations
+
+import glob
+import math
+import os
+import time
+
+import numpy as np
+
+from ..core import illumination, reflection
+from ..core.camera import frame
+from ..core.scene import Scene
+from .registry import mitsuba_limits, refuse
+from .result import Result
+
+LLVM = "llvm_ad_rgb"  # the vectorised variant: needs LLVM >= 19 (Debian 12's LLVM 15 aborts in it)
+SCALAR = "scalar_rgb"  # one ray at a time, where LLVM 19 is not there
+LIBLLVM = ("/usr/lib/llvm-19/lib/libLLVM.so.19.1", "/usr/lib/*/libLLVM.so.19.1")  # Debian's libllvm19
+
+
+def libllvm() -> str | None:
+    """The libLLVM 19 Dr.Jit is to load: DRJIT_LIBLLVM_PATH if set, else Debian's libllvm19, else None."""
+    given = os.environ.get("DRJIT_LIBLLVM_PATH")
+    if given:
+        return given
+    found = [p for pattern in LIBLLVM for p in sorted(glob.glob(pattern))]
+    return found[0] if found else None
+
+
+def load(variant: str | None = None):
+    """mitsuba, its variant set: `variant`, else LLVM where libLLVM 19 is there, else the scalar one."""
+    path = libllvm()
+    if path:  # read once, when Dr.Jit first starts its LLVM backend
+        os.environ.setdefault("DRJIT_LIBLLVM_PATH", path)
+    import mitsuba as mi
+
+    mi.set_variant(variant or (LLVM if path else SCALAR))
+    return mi
+
+
+def rgb(values) -> dict:
+    """A constant colour as a Mitsuba texture."""
+    return {"type": "rgb", "value": list(values)}
+
+
+def diffuse_colour(mi, ob, m) -> dict:
+    """k_d O_d as a Mitsuba texture: the checker of a plane (O_d, O_d2 on the odd squares of side `checker`
+    in world X, Y) is Mitsuba's checkerboard on the rectangle's uv, (u, v) = ((x, y) / half + 1) / 2, mapped
+    to (X, Y) / (2 checker): colour0 where both halves agree, on the even squares."""
+    colour = rgb(m.kd * c for c in m.Od)
+    if m.checker <= 0:
+        return colour
+    half, scale = ob.size / 2.0, ob.size / (2.0 * m.checker)
+    offset = [(ob.center[a] - half) / (2.0 * m.checker) for a in (0, 1)]
+    to_uv = mi.ScalarTransform3f().translate(offset) @ mi.ScalarTransform3f().scale([scale, scale])
+    return {"type": "checkerboard", "color0": colour, "color1": rgb(m.kd * c for c in m.Od2), "to_uv": to_uv}
+
+
+def sensor(mi, desc: Scene) -> dict:
+    """The camera: Blender's (looking along local -Z, y up, the fov or ortho scale across the width)."""
+    cam = desc.camera
+    loc, rot, forward = frame(cam)
+    place = mi.ScalarTransform4f().look_at(origin=list(loc), target=list(loc + forward), up=list(rot[:, 1]))
+    w, h = cam.resolution
+    film = {"type": "hdrfilm", "width": w, "height": h}
+    if cam.type == "ORTHO":  # Mitsuba's orthographic film spans [-1, 1] of its local x: scaled to the width
+        half = cam.ortho_scale / 2.0
+        return {
+            "type": "orthographic",
+            "to_world": place @ mi.ScalarTransform4f().scale([half, half, 1.0]),
+            "film": film,
+        }
+    fov = math.degrees(cam.fov_x)
+    return {
+        "type": "perspective",
+        "to_world": place,
+        "fov": fov,
+        "fov_axis": "x",
+        "near_clip": cam.clip_start,
+        "film": film,
+    }
+
+
+def scene_dict(mi, desc: Scene) -> dict:
+    """The Mitsuba scene: shapes `object{k}`, lights `light{k}` (pi I_L), the sensor."""
+    d = {"type": "scene", "sensor": sensor(mi, desc)}
+    for k, ob in enumerate(desc.objects):
+        if ob.shape == "sphere":
+            d[f"object{k}"] = {"type": "sphere", "center": list(ob.center), "radius": ob.radius}
+        else:  # Mitsuba's rectangle is [-1, 1]^2 in z = 0, normal +z: the square of side `size` at `center`
+            half = ob.size / 2.0
+            to_world = mi.ScalarTransform4f().translate(list(ob.center)) @ mi.ScalarTransform4f().scale([half, half, 1])
+            d[f"object{k}"] = {"type": "rectangle", "to_world": to_world}
+    for k, light in enumerate(desc.lights):
+        value = {"type": "rgb", "value": [math.pi * c for c in light.color]}
+        if light.type == "directional":
+            d[f"light{k}"] = {"type": "directional", "direction": list(light.direction), "irradiance": value}
+        elif light.type == "point":
+            d[f"light{k}"] = {"type": "point", "position": list(light.location), "intensity": value}
+        else:  # Warn's hard cut-off at gamma: no transition band (beam width = cut-off)
+            axis = np.asarray(light.direction, float)
+            up = np.cross(axis, (1.0, 0.0, 0.0) if abs(axis[0]) < 0.9 * np.linalg.norm(axis) else (0.0, 1.0, 0.0))
+            place = mi.ScalarTransform4f().look_at(
+                origin=list(light.location), target=list(np.asarray(light.location) + axis), up=list(up)
+            )
+            angle = math.degrees(light.spot_angle)
+            d[f"light{k}"] = {"type": "spot", "to_world": place, "cutoff_angle": angle, "beam_width": angle}
+            d[f"light{k}"]["intensity"] = value
+    return d
+
+
+def lit(mi, desc: Scene, scene, si, lobes: list) -> object:
+    """sum over lights and lobes of I_L pi f cos (x f_at, x (-L.D)^p), at the interactions `si` (no shadows).
+    `lobes`: per object, the Mitsuba BSDFs of its terms that are on."""
+    import drjit as dr
+
+    emitters = {e.id(): e for e in scene.emitters()}
+    total = mi.Color3f(0.0)
+    ctx = mi.BSDFContext()
+    shapes = {s.id(): s for s in scene.shapes()}
+    for k, light in enumerate(desc.lights):
+        ds, radiance = emitters[f"light{k}"].sample_direction(si, mi.Point2f(0.5), si.is_valid())
+        if light.type != "directional":  # the slides' point and spot lights do not fall off
+            radiance *= dr.square(ds.dist)
+            if desc.options.attenuation:
+                d = ds.dist
+                radiance /= dr.maximum(light.c1 + light.c2 * d + light.c3 * d * d, 1.0)
+        if light.type == "spot" and light.spot_exponent != 0.0:
+            axis = mi.Vector3f(np.asarray(light.direction, float) / np.linalg.norm(light.direction))
+            radiance *= dr.power(dr.maximum(dr.dot(-ds.d, axis), 0.0), light.spot_exponent)
+        wo = si.to_local(ds.d)
+        for j, bsdfs in enumerate(lobes):
+            on = _on(mi, si, shapes[f"object{j}"])
+            for bsdf in bsdfs:
+                total += dr.select(on, bsdf.eval(ctx, si, wo, on) * radiance, 0.0)
+    return total
+
+
+def render_direct(desc: Scene, variant: str | None = None) -> Result:
+    """`mitsuba-direct`: the local terms, one ray through each pixel's centre, no shadows (module doc).
+    `variant`: Mitsuba's (default: LLVM where it can run, else scalar)."""
+    refuse(mitsuba_limits(desc))
+    start = time.perf_counter()
+    mi = load(variant)
+    scene = mi.load_dict(scene_dict(mi, desc))
+    lobes = []
+    for ob in desc.objects:
+        m = desc.materials[ob.material]
+        colours = {"diffuse": diffuse_colour(mi, ob, m), "specular": rgb(m.ks * c for c in m.Os)}
+        models = [(reflection.MODELS[getattr(m, t)], colours[t]) for t in reflection.TERMS if getattr(desc.options, t)]
+        lobes.append([mi.load_dict(model.mitsuba(m.params, colour)) for model, colour in models])
+    built = time.perf_counter() - start
+    start = time.perf_counter()
+    w, h = desc.camera.resolution
+    i, j = np.meshgrid((np.arange(w) + 0.5) / w, (np.arange(h) + 0.5) / h)
+    cam = scene.sensors()[0]
+    if mi.variant() == SCALAR:  # one pixel a call
+        shaded = [
+            _pixel(mi, desc, scene, cam, lobes, mi.ScalarPoint2f(x, y))
+            for x, y in zip(i.ravel(), j.ravel(), strict=True)
+        ]
+        colour, P, index = (np.array([s[n] for s in shaded], float) for n in range(3))
+    else:
+        colour, P, index = _pixel(mi, desc, scene, cam, lobes, mi.Point2f(i.ravel(), j.ravel()))
+        colour, P = np.asarray(colour, float).T, np.asarray(P, float).T
+    colour = np.broadcast_to(colour, (w * h, 3))  # one value where no light lit anything
+    index = np.asarray(index, int).reshape(h, w)
+    rgba = np.zeros((h, w, 4), np.float32)
+    covered = index >= 0
+    I = colour.reshape(h, w, 3)[covered]
+    for k, ob in enumerate(desc.objects):  # the local term of the camera ray's pixel (S2, S3)
+        m, mask = desc.materials[ob.material], index[covered] == k
+        if desc.options.ambient:
+            I[mask] += m.ka * np.multiply(
+                desc.ambient, illumination.object_colour(P.reshape(h, w, 3)[covered][mask], m)
+            )
+        if desc.options.intrinsic:
+            I[mask] += m.ki
+    loc, _, forward = frame(desc.camera)
+    Z = ((P.reshape(h, w, 3)[covered] - loc) @ forward)[:, None]
+    rgba[covered, :3] = illumination.fog_and_saturate(I, Z, desc.fog, desc.options)
+    rgba[covered, 3] = 1.0
+    if desc.options.saturation == "normalize":
+        rgba = illumination.normalize_image(rgba)
+    settings = {"engine": "Mitsuba 3", "mitsuba": mi.__version__, "variant": mi.variant(), "spp": 1}
+    settings |= {"pixel_sampling": "the pixel centre, one ray", "shadows": False, "ambient": "local"}
+    return Result(rgba, desc, {"build": built, "render": time.perf_counter() - start}, settings, {"index": index})
+
+
+def _pixel(mi, desc: Scene, scene, cam, lobes, position):
+    """(lit colour, hit point, object index or -1) of the rays through film `position`s (vectorised or one)."""
+    import drjit as dr
+
+    ray, _ = cam.sample_ray(0.0, 0.5, position, mi.Point2f(0.5))
+    si = scene.ray_intersect(ray)
+    index = dr.full(mi.Int32, -1, dr.width(si.t)) if mi.variant() != SCALAR else -1
+    for shape in scene.shapes():
+        index = dr.select(_on(mi, si, shape), int(shape.id()[len("object") :]), index)
+    return lit(mi, desc, scene, si, lobes), si.p, index
+
+
+def _on(mi, si, shape):
+    """Where the rays of `si` hit `shape` (a pointer array's lanes, or one ray's answer in the scalar variant)."""
+    return si.is_valid() & (si.shape == (shape if mi.variant() == SCALAR else mi.ShapePtr(shape)))

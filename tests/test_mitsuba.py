@@ -1,0 +1,120 @@
+"""Mitsuba 3 beside the numpy reference (renderers/mitsuba.py, docs/mitsuba.md): `mitsuba-direct`, the local
+terms from Mitsuba's camera, shapes, lights and BSDFs (Lambert its `diffuse`, the slides' Phong a BSDF in
+Python), agrees with the reference within the float32 bound of docs/conventions.md ("Mitsuba direct").
+
+Skipped where Mitsuba is not installed (an optional extra): `make test-mitsuba` installs it and runs these.
+The refusal without the extra runs everywhere.
+"""
+
+import os
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from illumination_lab.core import presets, reference
+from illumination_lab.renderers import mitsuba as mitsuba_path
+from illumination_lab.renderers.registry import MITSUBA_INSTALL, RENDERERS, mitsuba_missing
+
+ROOT = Path(__file__).resolve().parents[1]
+SIZE = (128, 64)
+EPS = 2.0**-15  # the float32 direction error of N, L and V, in radians: docs/conventions.md, "Mitsuba direct"
+EDGE_PIXELS = 1  # pixel centres within float32's reach of a silhouette: the same derivation
+
+installed = pytest.mark.skipif(
+    mitsuba_missing() is not None, reason="Mitsuba is not installed (an optional extra): `make test-mitsuba`"
+)
+
+
+def with_light(desc, **changes):
+    return replace(desc, lights=[replace(desc.lights[0], **changes)])
+
+
+def scenes():
+    yield from (presets.PRESETS[name].scene(SIZE) for name in ("diffuse-kd", "phong-n", "rgb", "multi-light"))
+    yield from (presets.PRESETS[name].scene(SIZE) for name in ("attenuation", "fog", "saturation-normalize", "shadows"))
+    phong = presets.PRESETS["phong-n"].scene(SIZE)
+    yield with_light(phong, type="directional", direction=(-0.4, 0.6, -0.7))
+    at_centre = tuple(np.subtract(phong.objects[1].center, phong.lights[0].location))  # the cone's edge crosses it
+    yield with_light(phong, type="spot", direction=at_centre, spot_angle=0.25, spot_exponent=3.0)
+    yield replace(phong, camera=replace(phong.camera, type="ORTHO", ortho_scale=9.0))
+
+
+NAMES = [
+    "diffuse-kd",
+    "phong-n",
+    "rgb",
+    "multi-light",
+    "attenuation",
+    "fog",
+    "normalize",
+    "checker",
+    "sun",
+    "spot",
+    "ortho",
+]
+
+
+def bound(desc, ref) -> float:
+    """docs/conventions.md, "Mitsuba direct": per light, each term's colour times its rate of change with
+    the directions (N.L: 2, (R.V)^n: 4n, Warn's (-L.D)^p: p, f_at: 2, each times EPS); fog's ramp moved by
+    the depth's error; normalising by the peak doubles the error over the peak."""
+    total = 2.0**-20  # the sums and products of the pixel's value, at most 16 roundings of values <= 4
+    for light in desc.lights:
+        extra = 2.0 * desc.options.attenuation + (light.spot_exponent if light.type == "spot" else 0.0)
+        terms = max(
+            m.kd * max(*m.Od, *m.Od2) * (2.0 + extra) + m.ks * max(m.Os) * (4.0 * m.params.get("n", 0.0) + extra)
+            for m in desc.materials.values()
+        )
+        total += max(light.color) * terms * EPS
+    if desc.fog.enabled:
+        total += EPS / max(desc.fog.z_b - desc.fog.z_a, 1e-6)
+    return 2.0 * total / float(ref[..., :3].max()) if desc.options.saturation == "normalize" else total
+
+
+def agreement(image, desc):
+    """(largest difference where both cover the pixel over its bound, pixels covered by one only)."""
+    ref = reference.render(desc)
+    a, b = image[..., 3] > 0, ref[..., 3] > 0
+    assert (a & b).sum() > 0.2 * a.size, "the scene shows too little to compare"
+    return float(np.abs(image[a & b, :3] - ref[a & b, :3]).max()) / bound(desc, ref), int((a != b).sum())
+
+
+@installed
+@pytest.mark.mitsuba
+@pytest.mark.parametrize("desc", list(scenes()), ids=NAMES)
+def test_mitsuba_direct_is_the_reference_within_float32(desc):
+    result = RENDERERS["mitsuba-direct"].run(desc)
+    assert result.settings["variant"] == mitsuba_path.LLVM or mitsuba_path.libllvm() is None
+    worst, edges = agreement(result.rgba, desc)
+    assert worst <= 1.0 and edges <= EDGE_PIXELS, (worst, edges)
+
+
+@installed
+@pytest.mark.mitsuba
+def test_the_scalar_variant_renders_the_same():
+    desc = presets.PRESETS["phong-n"].scene((32, 16))
+    worst, edges = agreement(mitsuba_path.render_direct(desc, variant=mitsuba_path.SCALAR).rgba, desc)
+    assert worst <= 1.0 and edges <= EDGE_PIXELS, (worst, edges)
+
+
+@installed
+@pytest.mark.mitsuba
+def test_what_mitsuba_direct_cannot_express_is_refused_before_any_work():
+    why = RENDERERS["mitsuba-direct"].cannot_render(presets.PRESETS["shading"].scene(SIZE))
+    assert why == "objects[0] is a mesh: Mitsuba here renders analytic spheres and planes"
+
+
+def test_without_the_extra_a_mitsuba_renderer_refuses_in_one_line(tmp_path):
+    hide = "import sys, runpy; sys.modules['mitsuba'] = None; sys.argv[0] = 'render.py'; "
+    hide += "runpy.run_path('samples/render.py', run_name='__main__')"
+    out = tmp_path / "x.exr"
+    args = ["--preset", "diffuse-kd", "--renderer", "mitsuba-direct", "--size", "32", "16", "--out", str(out)]
+    done = subprocess.run(
+        [sys.executable, "-c", hide, *args], cwd=ROOT, capture_output=True, text=True, env=os.environ, timeout=120
+    )
+    assert done.returncode == 2 and not out.exists() and not list(tmp_path.iterdir()), done.stderr
+    assert done.stderr.count("\n") == 1 and MITSUBA_INSTALL in done.stderr, done.stderr
