@@ -15,7 +15,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from illumination_lab.core import presets, reference
+from illumination_lab.core import illumination, presets, reference
+from illumination_lab.core.camera import view_vectors
+from illumination_lab.core.scene import with_setting
 from illumination_lab.renderers import mitsuba as mitsuba_path
 from illumination_lab.renderers.registry import MITSUBA_INSTALL, RENDERERS, mitsuba_missing
 
@@ -41,6 +43,8 @@ def scenes():
     at_centre = tuple(np.subtract(phong.objects[1].center, phong.lights[0].location))  # the cone's edge crosses it
     yield with_light(phong, type="spot", direction=at_centre, spot_angle=0.25, spot_exponent=3.0)
     yield replace(phong, camera=replace(phong.camera, type="ORTHO", ortho_scale=9.0))
+    yield presets.PRESETS["blinn-vs-phong"].scene(SIZE)
+    yield from (with_setting(phong, "*", "specular", model) for model in ("phong-normalized", "blinn-phong-normalized"))
 
 
 NAMES = [
@@ -55,18 +59,44 @@ NAMES = [
     "sun",
     "spot",
     "ortho",
+    "blinn-vs-phong",
+    "phong-normalized",
+    "blinn-normalized",
 ]
+
+
+def specular_rate(model: str, n: float, h: float) -> float:
+    """The specular lobe's peak times its rate of change with the directions, in EPS (conventions.md): (R.V)^n
+    4n; (N.H)^n n (1 + 2 / h), h the least |L + V| lit and seen (H = (L + V) / |L + V| moves by 2 EPS / h);
+    the normalised lobes' factor (n + 2) / 2 or (n + 8) / 8, and their N.L: + 2."""
+    return {
+        "phong": 4.0 * n,
+        "blinn-phong": n * (1.0 + 2.0 / h),
+        "phong-normalized": (n + 2.0) / 2.0 * (4.0 * n + 2.0),
+        "blinn-phong-normalized": (n + 8.0) / 8.0 * (n * (1.0 + 2.0 / h) + 2.0),
+    }[model]
+
+
+def least_half_sum(desc, light) -> float:
+    """The least |L + V| over the points the camera sees lit by `light` (from the reference's geometry)."""
+    g = reference.geometry(desc)
+    P, N = g["P"][g["index"] >= 0], g["N"][g["index"] >= 0]
+    L, _ = illumination.light_vector(light, P)
+    lit = np.sum(N * L, axis=-1) > 0.0
+    return float(np.linalg.norm(L + view_vectors(desc.camera, P)[0], axis=-1)[lit].min(initial=2.0))
 
 
 def bound(desc, ref) -> float:
     """docs/conventions.md, "Mitsuba direct": per light, each term's colour times its rate of change with
-    the directions (N.L: 2, (R.V)^n: 4n, Warn's (-L.D)^p: p, f_at: 2, each times EPS); fog's ramp moved by
-    the depth's error; normalising by the peak doubles the error over the peak."""
+    the directions (N.L: 2, the specular lobe's `specular_rate`, Warn's (-L.D)^p: p, f_at: 2, each times
+    EPS); fog's ramp moved by the depth's error; normalising by the peak doubles the error over the peak."""
     total = 2.0**-20  # the sums and products of the pixel's value, at most 16 roundings of values <= 4
     for light in desc.lights:
         extra = 2.0 * desc.options.attenuation + (light.spot_exponent if light.type == "spot" else 0.0)
+        h = least_half_sum(desc, light)
         terms = max(
-            m.kd * max(*m.Od, *m.Od2) * (2.0 + extra) + m.ks * max(m.Os) * (4.0 * m.params.get("n", 0.0) + extra)
+            m.kd * max(*m.Od, *m.Od2) * (2.0 + extra)
+            + m.ks * max(m.Os) * (specular_rate(m.specular, m.params.get("n", 0.0), h) + extra)
             for m in desc.materials.values()
         )
         total += max(light.color) * terms * EPS

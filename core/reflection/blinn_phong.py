@@ -11,11 +11,22 @@ al. (2007) match to the microfacet distribution (N.H)^n: alpha = sqrt(2 / (n + 2
 import numpy as np
 
 from .base import EXPONENT, Counterpart, ReflectionModel, Showcase, SphereRow
+from .mitsuba_bsdf import plugin
 from .translate import beckmann_roughness, blinn_exponent, blinn_width
 
 
 def numpy(d, colour, params):
     return colour * np.power(d.NH, params["n"]) * d.lit
+
+
+def lobe(d, params):
+    """(N.H)^n on the lit side, over Dr.Jit directions (mitsuba_bsdf.py; eval is zero where N.L <= 0)."""
+    return d.power(d.NH, params["n"]) * d.lit
+
+
+def mitsuba(params, colour):
+    """This lobe exactly, as a Mitsuba BSDF written in Python."""
+    return plugin("slides_blinn_phong", lobe, colour, params)
 
 
 def nodes(g, d, colour, params):
@@ -34,6 +45,7 @@ MODEL = ReflectionModel(
     params=(EXPONENT,),
     numpy=numpy,
     nodes=nodes,
+    mitsuba=mitsuba,
     showcase=Showcase("Blinn family", ({"n": 20.0}, {"n": 80.7}), {"n": 80.7}, translate=(20.0, 80.7, 320.0)),
     width=blinn_width("Blinn-Phong", rung=2),
     reciprocal=False,

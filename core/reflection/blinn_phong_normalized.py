@@ -15,12 +15,23 @@ Cycles' counterpart is the Beckmann lobe Walter et al. (2007) match to (N.H)^n, 
 import numpy as np
 
 from .base import EXPONENT, Counterpart, ReflectionModel, Showcase
+from .mitsuba_bsdf import plugin
 from .translate import beckmann_roughness, blinn_width
 
 
 def numpy(d, colour, params):
     n = params["n"]
     return colour * ((n + 8.0) * 0.125 * np.power(d.NH, n) * np.maximum(d.NL, 0.0) * d.seen)
+
+
+def lobe(d, params):
+    """(n + 8) / 8 (N.H)^n max(N.L, 0) on the seen side, over Dr.Jit directions (eval is 0 where N.L <= 0)."""
+    return (params["n"] + 8.0) * 0.125 * d.power(d.NH, params["n"]) * d.NL * d.seen
+
+
+def mitsuba(params, colour):
+    """This lobe exactly, as a Mitsuba BSDF written in Python."""
+    return plugin("blinn_phong_normalized", lobe, colour, params)
 
 
 def nodes(g, d, colour, params):
@@ -38,6 +49,7 @@ MODEL = ReflectionModel(
     params=(EXPONENT,),
     numpy=numpy,
     nodes=nodes,
+    mitsuba=mitsuba,
     showcase=Showcase("Blinn family", ({"n": 2.0}, {"n": 8.76}, {"n": 80.7}), {"n": 8.76}),
     width=blinn_width("Blinn-Phong normalised", rung=3),
     bounded=False,

@@ -10,6 +10,7 @@ is higher: that difference is what the comparison shows.
 import numpy as np
 
 from .base import EXPONENT, Counterpart, ReflectionModel, Showcase, SphereRow
+from .mitsuba_bsdf import plugin
 from .translate import beckmann_roughness, blinn_exponent, phong_width
 
 
@@ -17,61 +18,14 @@ def numpy(d, colour, params):
     return colour * np.power(d.RV, params["n"]) * d.lit
 
 
-MITSUBA_PLUGIN = "slides_phong"
-_registered: set[str] = set()  # the Mitsuba variants the plugin is registered in
+def lobe(d, params):
+    """(R.V)^n on the lit side, over Dr.Jit directions (mitsuba_bsdf.py)."""
+    return d.power(d.RV, params["n"]) * d.lit
 
 
 def mitsuba(params, colour):
-    """The slides' lobe exactly, as a Mitsuba BSDF written in Python (registered on the first call in each
-    variant): eval is f cos = k_s O_s (R.V)^n / pi on the lit side, so that I_L pi f (N.L) is the term."""
-    import mitsuba as mi
-
-    if mi.variant() not in _registered:
-        mi.register_bsdf(MITSUBA_PLUGIN, _mitsuba_class(mi))
-        _registered.add(mi.variant())
-    lobe = {"type": MITSUBA_PLUGIN, "colour": colour, "n": float(params["n"])}  # a constant k_s O_s
-    return {"type": "twosided", "bsdf": lobe}
-
-
-def _mitsuba_class(mi):
-    import drjit as dr
-
-    class SlidesPhong(mi.BSDF):
-        """k_s O_s (R.V)^n / pi as f cos; sampled cosine-weighted over the hemisphere (valid, not the lobe's)."""
-
-        def __init__(self, props):
-            super().__init__(props)
-            self.colour, self.n = mi.Color3f(props["colour"]), props["n"]
-            self.m_flags = mi.BSDFFlags.GlossyReflection | mi.BSDFFlags.FrontSide
-            self.m_components = [self.m_flags]
-
-        def eval(self, ctx, si, wo, active=True):
-            cos_i, cos_o = mi.Frame3f.cos_theta(si.wi), mi.Frame3f.cos_theta(wo)
-            RV = dr.clip(dr.dot(mi.reflect(wo), si.wi), 0.0, 1.0)  # R of L about N (S6), in the local frame
-            lobe = dr.power(RV, self.n) if self.n > 0.0 else 1.0  # pow(0, 0) = 1, as the reference has it
-            value = self.colour * lobe * dr.inv_pi
-            return dr.select(active & (cos_i > 0.0) & (cos_o > 0.0), value, 0.0)
-
-        def pdf(self, ctx, si, wo, active=True):
-            cos_o = mi.Frame3f.cos_theta(wo)
-            return dr.select(active & (mi.Frame3f.cos_theta(si.wi) > 0.0) & (cos_o > 0.0), cos_o * dr.inv_pi, 0.0)
-
-        def sample(self, ctx, si, sample1, sample2, active=True):
-            bs = mi.BSDFSample3f()
-            bs.wo = mi.warp.square_to_cosine_hemisphere(sample2)
-            bs.pdf = self.pdf(ctx, si, bs.wo, active)
-            bs.eta, bs.sampled_type = 1.0, mi.UInt32(+mi.BSDFFlags.GlossyReflection)
-            bs.sampled_component = mi.UInt32(0)
-            value = self.eval(ctx, si, bs.wo, active)
-            return bs, dr.select(bs.pdf > 0.0, value / bs.pdf, 0.0)
-
-        def eval_pdf(self, ctx, si, wo, active=True):
-            return self.eval(ctx, si, wo, active), self.pdf(ctx, si, wo, active)
-
-        def to_string(self):
-            return f"SlidesPhong[n={self.n}]"
-
-    return SlidesPhong
+    """The slides' lobe exactly, as a Mitsuba BSDF written in Python."""
+    return plugin("slides_phong", lobe, colour, params)
 
 
 def nodes(g, d, colour, params):

@@ -13,12 +13,23 @@ Phong's half-width in the plane of incidence), alpha = sqrt(2 / (n' + 2)) as for
 import numpy as np
 
 from .base import EXPONENT, Counterpart, ReflectionModel, Showcase
+from .mitsuba_bsdf import plugin
 from .translate import beckmann_roughness, blinn_exponent, phong_width
 
 
 def numpy(d, colour, params):
     n = params["n"]
     return colour * ((n + 2.0) * 0.5 * np.power(d.RV, n) * np.maximum(d.NL, 0.0) * d.seen)
+
+
+def lobe(d, params):
+    """(n + 2) / 2 (R.V)^n max(N.L, 0) on the seen side, over Dr.Jit directions (eval is 0 where N.L <= 0)."""
+    return (params["n"] + 2.0) * 0.5 * d.power(d.RV, params["n"]) * d.NL * d.seen
+
+
+def mitsuba(params, colour):
+    """This lobe exactly, as a Mitsuba BSDF written in Python."""
+    return plugin("phong_normalized", lobe, colour, params)
 
 
 def nodes(g, d, colour, params):
@@ -36,6 +47,7 @@ MODEL = ReflectionModel(
     params=(EXPONENT,),
     numpy=numpy,
     nodes=nodes,
+    mitsuba=mitsuba,
     showcase=Showcase("Phong family", ({"n": 5.0}, {"n": 20.0}, {"n": 100.0}), {"n": 20.0}),
     width=phong_width("Phong normalised"),
     counterpart=Counterpart.glossy(
