@@ -10,11 +10,22 @@ is higher: that difference is what the comparison shows.
 import numpy as np
 
 from .base import EXPONENT, Counterpart, ReflectionModel, Showcase, SphereRow
+from .mitsuba_bsdf import plugin
 from .translate import beckmann_roughness, blinn_exponent, phong_width
 
 
 def numpy(d, colour, params):
     return colour * np.power(d.RV, params["n"]) * d.lit
+
+
+def lobe(d, params):
+    """(R.V)^n on the lit side, over Dr.Jit directions (mitsuba_bsdf.py)."""
+    return d.power(d.RV, params["n"]) * d.lit
+
+
+def mitsuba(params, colour):
+    """The slides' lobe exactly, as a Mitsuba BSDF written in Python."""
+    return plugin("slides_phong", lobe, colour, params)
 
 
 def nodes(g, d, colour, params):
@@ -30,6 +41,7 @@ MODEL = ReflectionModel(
     params=(EXPONENT,),
     numpy=numpy,
     nodes=nodes,
+    mitsuba=mitsuba,
     showcase=Showcase(
         "Phong family",
         ({"n": 5.0}, {"n": 20.0}, {"n": 100.0}),
