@@ -37,30 +37,44 @@ ALPHA = Param(
 )
 
 
-def numpy(d, colour, params):
-    alpha = params["ward_alpha"]
+def slopes(d, alpha):
+    """Ward's Gaussian of slopes, shared by both normalisations: (alpha^2 at least ALPHA2_MIN, |L + V|^2,
+    (h.n)^2, exp(-tan^2 theta_h / alpha^2), 1 where the lobe is not a delta lobe)."""
     exact_a2 = alpha * alpha
     a2 = np.maximum(exact_a2, ALPHA2_MIN)
     hh = 2.0 + 2.0 * d.LV  # |L + V|^2
     hn = np.maximum(d.NL + d.NV, COS_MIN)
     hn2 = hn * hn
     tan2 = np.maximum(hh - hn2, 0.0) / hn2
-    lobe = d.NL * hh * np.exp(-tan2 / a2) / (a2 * (hn2 * hn2))
-    return colour * (lobe * (d.lit * d.seen * (exact_a2 > ALPHA2_MIN)))
+    return a2, hh, hn2, np.exp(-tan2 / a2), exact_a2 > ALPHA2_MIN
 
 
-def nodes(g, d, colour, params):
-    alpha = params["ward_alpha"]
+def numpy(d, colour, params):
+    a2, hh, hn2, tail, rough = slopes(d, params["ward_alpha"])
+    lobe = d.NL * hh * tail / (a2 * (hn2 * hn2))
+    return colour * (lobe * (d.lit * d.seen * rough))
+
+
+def slope_nodes(g, d, alpha):
+    """slopes() as nodes; None where the lobe folds to a delta lobe (0 under point lights)."""
     exact_a2 = g.mul(alpha, alpha, label="α²")
     rough = g.math("GREATER_THAN", exact_a2, ALPHA2_MIN, label="not a delta lobe")
     if is_constant(rough, 0.0):
-        return ZERO
+        return None
     a2 = g.math("MAXIMUM", exact_a2, ALPHA2_MIN)
     hh = g.add(2.0, g.mul(2.0, d.LV), label="h·h = |L + V|²")
     hn = g.math("MAXIMUM", g.add(d.NL, d.NV), COS_MIN, label="h·n = N·L + N·V")
     hn2 = g.mul(hn, hn)
     tan2 = g.math("DIVIDE", g.math("MAXIMUM", g.math("SUBTRACT", hh, hn2), 0.0), hn2, label="tan² θh")
     tail = g.math("EXPONENT", g.math("DIVIDE", g.math("SUBTRACT", 0.0, tan2), a2), label="exp(−tan² θh / α²)")
+    return a2, hh, hn2, tail, rough
+
+
+def nodes(g, d, colour, params):
+    found = slope_nodes(g, d, params["ward_alpha"])
+    if found is None:
+        return ZERO
+    a2, hh, hn2, tail, rough = found
     lobe = g.math("DIVIDE", g.mul(g.mul(d.NL, hh), tail), g.mul(a2, g.mul(hn2, hn2)))
     on = g.mul(g.mul(d.lit, d.seen, label="lit and seen"), rough)
     return g.scale(colour, g.mul(lobe, on), label="k_s O_s (N·L) h·h exp(−tan²/α²) / (α² (h·n)⁴)")
