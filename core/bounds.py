@@ -135,9 +135,10 @@ def cycles_bound(desc: Scene, P: np.ndarray, N: np.ndarray, index: np.ndarray) -
     """The interval each pixel of Cycles' term-matched render (renderers/cycles.py `matched`) may take
     where every lit term's counterpart is exact: the closure evaluates the model's own formula in float32,
     so the node path's bound holds for it once the Normal pass is widened by PASS_NORMAL; the light's
-    own float32 path adds LIGHT_PATH relative. Derived for point lights without attenuation."""
-    if any(light.type != "point" for light in desc.lights) or desc.options.attenuation:
-        raise ValueError("cycles_bound is derived for point lights without attenuation")
+    own float32 path adds LIGHT_PATH relative. Derived for one point light without attenuation: with more,
+    each sample lights the point by one light picked at random, weighted by its odds (noise, not float32)."""
+    if len(desc.lights) > 1 or any(light.type != "point" for light in desc.lights) or desc.options.attenuation:
+        raise ValueError("cycles_bound is derived for point lights without attenuation, one in the scene")
     b = passes_bound(desc, P, N, index, normal=PASS_NORMAL)
     slack = LIGHT_PATH * np.maximum(np.abs(b.lo), np.abs(b.hi))
     return Interval(b.lo - slack, b.hi + slack)

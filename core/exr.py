@@ -58,9 +58,9 @@ def cannot_write_in(folder: Path) -> str | None:
     """Why no file can be made in `folder`, or None. A folder not there yet is fine where the nearest existing
     one above it can take it (the caller makes it); that one must be a folder in which a file can be created
     (tried: a file with no name, O_TMPFILE, or one removed at once), whatever permissions or mount say."""
-    existing = Path(folder)
-    while not existing.exists() and existing != existing.parent:
-        existing = existing.parent
+    existing = _existing(folder)
+    if existing.is_symlink():
+        return f"{existing} is a symbolic link to nothing"
     if not existing.is_dir():
         return f"{existing} is not a folder"
     try:
@@ -71,13 +71,44 @@ def cannot_write_in(folder: Path) -> str | None:
     return None
 
 
+def _existing(folder: Path) -> Path:
+    """`folder`, or the nearest folder above it that exists (a dangling symbolic link stops the walk)."""
+    existing = Path(folder)
+    while not os.path.lexists(existing) and existing != existing.parent:
+        existing = existing.parent
+    return existing
+
+
+def cannot_name(path: Path) -> str | None:
+    """Why the file system or OpenImageIO cannot take `path`'s name, or None: OpenImageIO takes UTF-8 names
+    only, and the temporary `.STEM.partial-PID.EXT` must fit the folder's NAME_MAX (255 bytes on most)."""
+    try:
+        size = len(_temporary(path).name.encode("utf-8"))
+    except UnicodeEncodeError:
+        return f"{path.name!r} is not valid UTF-8 (OpenImageIO reads and writes UTF-8 names only)"
+    try:
+        limit = os.pathconf(_existing(path.parent), "PC_NAME_MAX")
+    except (OSError, ValueError):
+        limit = 255
+    if size > limit:
+        extra = size - len(path.name.encode("utf-8"))
+        return f"a name of {size - extra} bytes; at most {limit - extra} here ({limit} less {extra} for the temporary)"
+    return None
+
+
 def cannot_write(paths) -> str | None:
-    """Why one of `paths` cannot be written (atomically, by this module), or None: none may be a folder, and
-    each one's folder must take a new file (cannot_write_in)."""
+    """Why one of `paths` cannot be written (atomically, by this module), or None: each needs a name the file
+    system takes (cannot_name), none may be a folder or a read-only file (replacing it would defeat its
+    mode), and each one's folder must take a new file (cannot_write_in)."""
     tried = {}
     for path in map(Path, paths):
+        reason = cannot_name(path)
+        if reason:
+            return reason
         if path.is_dir():
             return f"{path} is a folder"
+        if path.is_file() and not path.stat().st_mode & 0o222:
+            return f"{path} is read-only"
         folder = path.parent
         if folder not in tried:
             tried[folder] = cannot_write_in(folder)

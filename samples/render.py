@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import atexit
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -53,7 +54,7 @@ def arguments(argv: list[str]) -> argparse.Namespace:
     )
     for key, option in OPTIONS.items():
         parser.add_argument(f"--{key}", help=f"{option.meaning} (renderers that take it)")
-    parser.add_argument("--out", type=Path, help="output image, .exr")
+    parser.add_argument("--out", type=output_file, help="output image, .exr")
     parser.add_argument("--probe", nargs=2, type=int, metavar=("X", "Y"), help="inspect pixel X, Y (from top left)")
     parser.add_argument("--list", action="store_true", help="print the presets and exit")
     args = parser.parse_args(argv)
@@ -89,6 +90,13 @@ def arguments(argv: list[str]) -> argparse.Namespace:
     if reason:
         parser.error(f"--out {args.out}: {reason}")
     return args
+
+
+def output_file(text: str) -> Path:
+    """--out's path; one ending in a slash names a folder, which Path would silently drop."""
+    if text.endswith(("/", os.sep)):
+        raise argparse.ArgumentTypeError(f"{text} ends in a slash, naming a folder; give a file ending in .exr")
+    return Path(text)
 
 
 def probe_plot(out: Path, x: int, y: int) -> Path:
