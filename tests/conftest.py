@@ -4,7 +4,9 @@ Blender's user folders are redirected to a temporary directory before bpy is fir
 suite never touches ~/.config/blender.
 """
 
+import atexit
 import os
+import shutil
 import sys
 import tempfile
 from pathlib import Path
@@ -13,7 +15,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "samples"))
-os.environ.setdefault("BLENDER_USER_RESOURCES", tempfile.mkdtemp(prefix="il-blender-user-"))
+if "BLENDER_USER_RESOURCES" not in os.environ:  # made here, so removed here when the session ends
+    os.environ["BLENDER_USER_RESOURCES"] = tempfile.mkdtemp(prefix="il-blender-user-")
+    atexit.register(shutil.rmtree, os.environ["BLENDER_USER_RESOURCES"], ignore_errors=True)
 
 import lab  # noqa: E402
 

@@ -94,3 +94,25 @@ def test_several_lights_at_one_sample_are_noise_so_the_exact_bound_refuses_them(
     assert np.abs(both.rgba - ref)[..., :3][covered].max() > 0.05  # noise: no float32 bound holds it
     with pytest.raises(ValueError, match="one in the scene"):
         bounds.cycles_bound(desc, P.astype(float), N.astype(float), index)
+
+
+def test_a_session_leaves_nothing_in_its_tmpdir(tmp_path):
+    """The suite run with TMPDIR a fresh folder (a CI runner's) leaves it empty: conftest.py's Blender user
+    folder is removed when the session ends (it stayed, one `il-blender-user-*` a session, and one more in
+    every session that was handed a folder already)."""
+    tmpdir = tmp_path / "tmp"
+    tmpdir.mkdir()
+    env = {k: v for k, v in os.environ.items() if k != "BLENDER_USER_RESOURCES"} | {"TMPDIR": str(tmpdir)}
+    this = Path(__file__)
+    pytest_args = ["-q", "-p", "no:cacheprovider", f"--basetemp={tmp_path / 'base'}", "-k", "trailing-slash"]
+    done = subprocess.run(
+        [sys.executable, "-m", "pytest", *pytest_args, str(this)],
+        cwd=this.parents[1],
+        env=env,
+        stdin=subprocess.DEVNULL,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert sorted(p.name for p in tmpdir.iterdir()) == []
