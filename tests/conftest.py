@@ -6,7 +6,9 @@ Blender's user folders are redirected to a temporary directory before bpy is fir
 suite never touches ~/.config/blender.
 """
 
+import atexit
 import os
+import shutil
 import sys
 import tempfile
 from pathlib import Path
@@ -16,7 +18,9 @@ import pytest
 TESTS = Path(__file__).resolve().parent
 ROOT = TESTS.parent
 sys.path[:0] = [str(ROOT / "samples"), str(TESTS), str(TESTS / "scripts")]
-os.environ.setdefault("BLENDER_USER_RESOURCES", tempfile.mkdtemp(prefix="il-blender-user-"))
+if "BLENDER_USER_RESOURCES" not in os.environ:  # made here, so removed here when the session ends
+    os.environ["BLENDER_USER_RESOURCES"] = tempfile.mkdtemp(prefix="il-blender-user-")
+    atexit.register(shutil.rmtree, os.environ["BLENDER_USER_RESOURCES"], ignore_errors=True)
 
 import lab  # noqa: E402
 
