@@ -98,7 +98,8 @@ def render_passes(scene: bpy.types.Scene, objects=None, normalize: bool = True) 
         scene.render.filepath = str(path)
         start = time.perf_counter()
         interrupt.check()  # a signal during the build, or the render (Blender keeps what it had): raised here
-        log = render_logged(scene)
+        with interrupt.rendering(Path(tmp), Path(bpy.app.tempdir)):  # no Python runs inside: a signal ends it
+            log = render_logged(scene)
         interrupt.check()
         seconds = time.perf_counter() - start
         if SVM_OVERFLOW in log:

@@ -288,12 +288,11 @@ def pairs(args) -> int:
 
 
 def main(argv: list[str]) -> int:
-    interrupt.catch()
+    interrupt.catch("convert.py: interrupted by {}: nothing written".format)
     try:
         return command(arguments(argv))
     except interrupt.Interrupted as err:
-        print(f"convert.py: interrupted by {err}: nothing written", file=sys.stderr)
-        return err.exit_code
+        return interrupt.say(err)
 
 
 def command(args) -> int:

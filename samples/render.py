@@ -158,7 +158,7 @@ def overridden(desc, settings: list[str]):
 
 
 def main(argv: list[str]) -> int:
-    interrupt.catch()
+    interrupt.catch("render.py: interrupted by {}: nothing published, the previous output kept".format)
     try:
         try:
             return render(argv)
@@ -166,8 +166,7 @@ def main(argv: list[str]) -> int:
             interrupt.check()
             raise
     except interrupt.Interrupted as err:
-        print(f"render.py: interrupted by {err}: nothing published, the previous output kept", file=sys.stderr)
-        return err.exit_code
+        return interrupt.say(err)
 
 
 def render(argv: list[str]) -> int:

@@ -487,7 +487,7 @@ def rebuild_command(argv: list[str]) -> str:
 
 
 def main(argv: list[str]) -> int:
-    interrupt.catch()
+    interrupt.catch("sheets.py: interrupted by {}: the sheet is not written".format)
     try:
         try:
             return sheet(argv)
@@ -495,8 +495,7 @@ def main(argv: list[str]) -> int:
             interrupt.check()
             raise
     except interrupt.Interrupted as err:
-        print(f"sheets.py: interrupted by {err}: the sheet is not written", file=sys.stderr)
-        return err.exit_code
+        return interrupt.say(err)
 
 
 def sheet(argv: list[str]) -> int:

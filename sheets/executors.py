@@ -28,7 +28,7 @@ import signal
 import sys
 import zipfile
 from collections.abc import Callable, Iterator
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from multiprocessing import get_context
 from typing import Any
@@ -70,7 +70,7 @@ class Local:
         with processes(workers, needs_blender, max(1, (os.cpu_count() or 1) // workers)) as pool:
             with _sigint_blocked():  # the workers spawn at submit and inherit the mask: Ctrl-C is the sheet's
                 futures = {pool.submit(cells.render, task): key for key, task in tasks.items()}
-            for future in as_completed(futures):
+            for future in finished(futures):
                 try:
                     outcome = future.result()
                 except BrokenProcessPool as err:  # a worker died (a crash in Blender): its cells fail, not the sheet
@@ -105,7 +105,24 @@ def map_in_processes(fn: Callable, jobs: list[tuple], workers: int, meanwhile: C
         with _sigint_blocked():
             futures = [pool.submit(fn, *args) for args in jobs]
         meanwhile()
+        for _ in finished(futures):  # a signal is raised between the waits
+            pass
         return [future.result() for future in futures]
+
+
+POLL = 0.1  # s: how often the wait for the workers looks for a signal recorded meanwhile
+
+
+def finished(futures) -> Iterator:
+    """Each future as it finishes. The wait is in steps of POLL, and a signal recorded meanwhile is raised
+    between them (interrupt.check), never inside one: raised inside the pool's shared locks it could leave
+    one held, and then the pool's shutdown waited for ever (1 in 3 sheets sent SIGTERM did)."""
+    pending = set(futures)
+    with interrupt.deferred():
+        while pending:
+            done, pending = wait(pending, timeout=POLL, return_when=FIRST_COMPLETED)
+            interrupt.check()
+            yield from done
 
 
 @contextlib.contextmanager

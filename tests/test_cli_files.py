@@ -213,7 +213,8 @@ def test_a_full_disk_keeps_the_previous_files(small_disk):
 
 def rendered_then_interrupted(tmp_path, args, sig, wait):
     """Render to tmp_path/out/shot.exr, then again with `args` (TMPDIR a fresh folder), sent `sig` `wait` s
-    after its Blender render began (the render's temporary folder there); returns (child, before)."""
+    after its Blender render began (the render's temporary folder there), and checked: exit 128 + the
+    signal, one line, the previous files and no temporary left. Returns the seconds from signal to exit."""
     folder, scratch = tmp_path / "out", tmp_path / "tmp"
     folder.mkdir()
     scratch.mkdir()
@@ -236,12 +237,15 @@ def rendered_then_interrupted(tmp_path, args, sig, wait):
         time.sleep(0.02)
     time.sleep(wait)
     child.send_signal(sig)
+    sent = time.monotonic()
     _, stderr = child.communicate(timeout=300)
+    elapsed = time.monotonic() - sent
     assert child.returncode == 128 + sig, stderr
     (line,) = stderr.strip().splitlines()
     assert line == f"render.py: interrupted by {sig.name}: nothing published, the previous output kept"
     assert snapshot(folder) == before
     assert list(scratch.iterdir()) == []  # nor Blender's own
+    return elapsed
 
 
 # The issue's Cycles render; signalled 0.1 s after its temporary folder appears (just before Blender's
@@ -263,6 +267,22 @@ NODES = ("--preset", "shadows", "--renderer", "nodes", "--size", 1024, 512)
 )
 def test_an_interrupted_render_never_replaces_the_previous_output(tmp_path, args, sig, wait):
     rendered_then_interrupted(tmp_path, args, sig, wait)
+
+
+# Renders far longer than the test: Cycles' 4096 samples of 256 x 128 take over 4 minutes here (4096 spp of
+# 128 x 64 took 67 s); EEVEE's 4096 as long. No Python runs inside a render, so a signal that waited for its
+# end would take that long; core/interrupt.py's watch ends it GRACE (0.5 s) after the signal, plus the
+# process's exit. 30 s is a twentieth of the render's own time at most, on a machine ten times faster.
+LONG = {
+    "cycles": ("--preset", "shadows", "--renderer", "cycles", "--spp", 4096, "--size", 256, 128),
+    "eevee": ("--preset", "shadows", "--renderer", "eevee", "--spp", 4096, "--size", 256, 128),
+}
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize("renderer", list(LONG))
+def test_a_signal_inside_a_long_render_ends_it_without_waiting_for_its_end(tmp_path, renderer, sig):
+    assert rendered_then_interrupted(tmp_path, LONG[renderer], sig, 1.0) < 30.0
 
 
 def test_an_interrupted_sheet_is_not_written(tmp_path):
