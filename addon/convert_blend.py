@@ -14,7 +14,7 @@ import json
 
 import bpy
 
-from ..core import convert, presets, reflection
+from ..core import convert, presets
 from ..core.scene import Material
 from ..nodes.material import illumination_node, models_of, read_material
 
@@ -65,10 +65,10 @@ def read_principled(node: bpy.types.Node) -> Material:
 
 def convertible(mat: bpy.types.Material) -> str | None:
     """What a material converts to: "to principled" (a slides' material whose specular model has a width,
-    core/reflection's `widths`), "to slides" (a Principled BSDF) or None."""
+    convert.sources`), "to slides" (a Principled BSDF) or None."""
     node = illumination_node(mat)
     if node is not None:
-        return "to principled" if models_of(node)[1] in reflection.widths() else None
+        return "to principled" if models_of(node)[1] in convert.sources() else None
     return "to slides" if principled_node(mat) is not None else None
 
 

@@ -10,7 +10,7 @@ never above the closed form's. Each result carries max, RMSE and FLIP (core/metr
 Three sources: a slides' material (any specular model with a width: its Blinn exponent n' through the
 registry), Blender 2.7x's CookTorr hardness h (1-511) with its specular intensity, and a Principled BSDF
 material for the reverse (the slides' Phong). The closed forms: Walter et al. 2007's alpha = sqrt(2 /
-(n' + 2)) with Blender's roughness = sqrt(alpha) (translate.beckmann_roughness), the peaks matched at
+(n' + 2)) with Blender's roughness = sqrt(alpha) (the Principled models' Width), the peaks matched at
 normal incidence (F0 / (4 alpha^2) against k_s), Base Color = k_d O_d.
 """
 
@@ -24,7 +24,7 @@ import numpy as np
 from . import illumination, metrics, reference, reflection
 from .camera import view_vectors
 from .reflection import phong, principled
-from .reflection.translate import beckmann_alpha, beckmann_roughness, blinn_of_beckmann, phong_exponent
+from .reflection.translate import phong_exponent
 from .scene import Material, Scene
 from .vectors import normalize
 
@@ -188,10 +188,16 @@ def ior_of_f0(f0: float) -> float:
 
 
 def closed_principled(blinn: float, peak: float, diffuse) -> tuple[float, float, np.ndarray]:
-    """(roughness, IOR, Base Color): Walter's alpha for the Blinn exponent, r = sqrt(alpha); the F0 whose
-    GGX peak at normal incidence, F0 D(1) pi / 4 = F0 / (4 alpha^2), is the source's `peak`; the diffuse."""
-    alpha = beckmann_alpha(blinn)
-    return beckmann_roughness(blinn), ior_of_f0(4.0 * alpha * alpha * peak), np.clip(diffuse, 0.0, 1.0)
+    """(roughness, IOR, Base Color): the Principled Width's roughness for the Blinn exponent (Walter's
+    alpha, r = sqrt(alpha)); the F0 whose GGX peak at normal incidence, F0 D(1) pi / 4 = F0 / (4 alpha^2),
+    alpha = r^2, is the source's `peak`; the diffuse."""
+    r = reflection.from_blinn(PRINCIPLED, blinn)
+    return r, ior_of_f0(4.0 * r**4 * peak), np.clip(diffuse, 0.0, 1.0)
+
+
+def sources() -> tuple[str, ...]:
+    """The specular models a slides' material converts from: those with a width, but a Principled BSDF."""
+    return tuple(name for name in reflection.widths() if name not in (PRINCIPLED, PRINCIPLED_GGX))
 
 
 def to_principled(source: Material | Legacy, scene: Scene) -> Conversion:
@@ -204,11 +210,13 @@ def to_principled(source: Material | Legacy, scene: Scene) -> Conversion:
         diffuse, ambient = source.ref * np.asarray(source.colour), {"ka": 0.0}
         described = {"hardness": source.hardness, "intensity": source.intensity}
     else:
-        widths = reflection.widths()
-        if source.specular not in widths:
-            raise ValueError(f"specular model {source.specular!r} has no width to convert; one of {', '.join(widths)}")
+        if source.specular not in sources():
+            raise ValueError(
+                f"specular model {source.specular!r} is no slides' model with a width to convert; one of "
+                + ", ".join(sources())
+            )
         image = s.shade(source)
-        key = widths[source.specular].param
+        key = reflection.widths()[source.specular].param
         blinn = reflection.blinn_of(source.specular, source.params[key])
         peak, diffuse = source.ks * max(source.Os), source.kd * np.asarray(source.Od)
         ambient = {"ka": source.ka, "Od": tuple(source.Od)}
@@ -239,8 +247,9 @@ def _x_of(n: float) -> float:
 
 def to_slides(source: Material, scene: Scene) -> Conversion:
     """The slides' Phong twin of a Principled material: k_a and O_d kept (its ambient), k_d, k_s, n, O_s
-    closed form and fitted. The closed form inverts the forward one: alpha = r^2, n' = 2 / alpha^2 - 2,
-    n = phong_exponent(n'); k_s O_s the peak (m c + (1 - m) F0) / (4 alpha^2); k_d O_d the (1 - m) c."""
+    closed form and fitted. The closed form inverts the forward one: n' of the Principled Width (alpha =
+    r^2, n' = 2 / alpha^2 - 2), n = phong_exponent(n'); k_s O_s the peak (m c + (1 - m) F0) / (4 alpha^2);
+    k_d O_d the (1 - m) c."""
     if source.specular not in (PRINCIPLED, PRINCIPLED_GGX):
         raise ValueError(f"material's specular model is {source.specular!r}, not a Principled BSDF")
     s = sphere(scene)
@@ -258,6 +267,6 @@ def to_slides(source: Material, scene: Scene) -> Conversion:
         Os = tuple(float(v / ks) for v in x[2:]) if ks > 0.0 else (1.0, 1.0, 1.0)
         return Material(ka=source.ka, Od=tuple(source.Od), kd=float(x[1]), ks=ks, Os=Os, specular=PHONG, n=_n_of(x[0]))
 
-    x0 = np.array([_x_of(phong_exponent(blinn_of_beckmann(alpha))), kd, *peak])
+    x0 = np.array([_x_of(phong_exponent(reflection.blinn_of(source.specular, max(p["roughness"], 0.01)))), kd, *peak])
     described = {"roughness": p["roughness"], "eta": p["eta"], "metallic": p["metallic"], "base_color": tuple(c)}
     return Conversion(described, _result(s, image, twin(x0)), _fit(s, image, twin, x0))

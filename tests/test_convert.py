@@ -155,7 +155,7 @@ def test_any_specular_model_with_a_width_converts_and_one_without_is_refused():
     ggx = Material(ka=0.4, kd=0.4, ks=0.8, specular="ggx", roughness=0.3)
     c = convert.to_principled(ggx, SCENE)
     assert c.source["roughness"] == 0.3 and c.fitted.rmse <= c.closed.rmse
-    with pytest.raises(ValueError, match="no width"):
+    with pytest.raises(ValueError, match="no slides' model with a width"):
         convert.to_principled(Material(ks=0.8, specular=convert.PRINCIPLED), SCENE)
 
 

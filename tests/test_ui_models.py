@@ -195,7 +195,8 @@ def test_the_image_editors_panel_and_the_match_menu(bpy, out):
     labels = draw(panels.IMAGE_PT_illumination_lab, ctx).labels()
     assert labels[0] == "pixel (64, 30), geometry from the reference:" and any("N.L" in t for t in labels)
     menu = draw(panels.ILLUMINATION_LAB_MT_match, ctx)
-    assert menu.operators() == [("illumination_lab.match_model", {"model": m}) for m in reflection.widths()]
+    matches = [("illumination_lab.match_model", {"model": m}) for m in reflection.widths()]
+    assert menu.operators() == [*matches, ("illumination_lab.convert_material", {})]
     assert panels.draw_image_menu in bpy.types.IMAGE_MT_image._dyn_ui_initialize()
 
 

@@ -33,7 +33,7 @@ import numpy as np
 
 from ..fold import ONE, ZERO
 from ..parameters import Param
-from .base import Counterpart, ReflectionModel, SphereRow
+from .base import Counterpart, ReflectionModel, Showcase, SphereRow
 from .ggx import distribution, distribution_nodes, smith_lambda, smith_lambda_nodes
 from .microfacet import ROUGHNESS, cook_torrance, cook_torrance_nodes
 from .oren_nayar_cycles import ROUGHNESS as DIFFUSE_ROUGHNESS
@@ -47,6 +47,7 @@ from .principled_tables import (
     energy_average_nodes,
     energy_nodes,
 )
+from .translate import beckmann_width
 
 METALLIC = Param("metallic", "Metallic", 0.0, 0.0, 1.0, "The Principled BSDF's Metallic: 1 is a conductor", "FACTOR")
 IOR = Param("eta", "IOR", 1.5, 1.0, 10.0, "The Principled BSDF's IOR: the dielectric layer's index of refraction")
@@ -269,6 +270,13 @@ def counterpart(distribution: str) -> Counterpart:
 
 ROUGH = 0.6  # sharper lobes turn the spheres' tessellated normals into more than 1.5e-3 (tests/test_nodes.py)
 PARAMS = (METALLIC, ROUGHNESS, IOR, LEVEL, TINT, DIFFUSE_ROUGHNESS)
+# The energy audit (samples/models.py): a white metal at two roughnesses and a white dielectric, and a white
+# metal of roughness 0.7 in the furnace, beside ggx's sphere of the same lobe (Multiscatter GGX keeps 1)
+SHOWCASE = Showcase(
+    "Principled",
+    ({"metallic": 1.0, "roughness": 0.4}, {"metallic": 1.0, "roughness": 1.0}, {"metallic": 0.0, "roughness": 0.4}),
+    {"metallic": 1.0, "roughness": 0.7},
+)
 
 
 def preset(name: str, model: str, title: str) -> SphereRow:
@@ -306,6 +314,10 @@ MODEL = ReflectionModel(
     numpy=numpy,
     nodes=nodes,
     counterpart=counterpart("MULTI_GGX"),
+    # The converter's closed form (core/convert.py reads it here): Walter et al. 2007's alpha = sqrt(2 / (n'
+    # + 2)), Blender's r = sqrt(alpha), Beckmann's map, not ggx.py's half-maximum match; off the ladder
+    width=beckmann_width("Principled"),
+    showcase=SHOWCASE,
     presets=(preset("principled", "principled", "Principled BSDF, Multiscatter GGX"),),
 )
 
@@ -319,6 +331,8 @@ MODEL_GGX = ReflectionModel(
     numpy=numpy_ggx,
     nodes=nodes_ggx,
     counterpart=counterpart("GGX"),
+    width=beckmann_width("Principled GGX"),
+    showcase=SHOWCASE,
     presets=(preset("principled-ggx", "principled-ggx", "Principled BSDF, GGX"),),
 )
 
