@@ -4,12 +4,14 @@ the node graphs within the derived bound of numpy; Cycles' own Principled BSDF w
 of the model, every covered pixel, metallic 0 / 0.5 / 1 at roughness 0.1 / 0.4 / 0.8, both
 distributions, ambient on."""
 
+import importlib.util
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from illumination_lab.core import bounds, presets, reference
+from illumination_lab.core import bounds, energy, presets, reference
 from illumination_lab.core.energy import albedo_and_error
 from illumination_lab.core.reflection import MODELS, ggx
 from illumination_lab.core.reflection import principled_tables as tables
@@ -111,6 +113,27 @@ def test_the_node_graphs_render_numpy_within_the_derived_bound(bpy, graphs):
     assert assert_within_bound(result) < 0.5
 
 
+def assert_cycles_within_bound(desc: Scene, principled: set[int]) -> tuple[float, float]:
+    """Cycles' term-matched render at one sample against the model on its own passes: every covered pixel of
+    the objects `principled` (their Principled BSDF the exact counterpart) within bounds.cycles_bound, the
+    error under 1e-3 of the value (or of 1 below it), under half the bound. Returns (largest error, share)."""
+    result = RENDERERS["cycles-matched"].run(desc, spp=1)
+    p = result.passes
+    P, N = p["Position"].astype(float), p["Normal"].astype(float)
+    bound = bounds.cycles_bound(desc, P, N, p["index"])
+    covered = (result.rgba[..., 3] > 0) & np.isin(p["index"], sorted(principled))
+    assert set(np.unique(p["index"][covered])) == principled
+    rgb = result.rgba[..., :3].astype(float)
+    ref = reference.shade_passes(desc, P, N, p["index"])[..., :3]
+    outside = ((rgb < bound.lo) | (rgb > bound.hi)) & covered[..., None]
+    error = np.abs(rgb - ref)[covered]
+    assert not outside.any(), f"{outside.sum()} values outside; largest error {error.max():.3g}"
+    assert (error / np.maximum(np.abs(ref[covered]), 1.0)).max() < 1e-3
+    share = bounds.share(bound, ref, rgb, covered)
+    assert share < 0.5
+    return float(error.max()), share
+
+
 @pytest.mark.parametrize("model", ["principled", "principled-ggx"])
 def test_cycles_principled_bsdf_is_this_model_within_the_derived_bound(bpy, model):
     """One sample, direct light only, ambient on: Cycles' Principled BSDF, every covered pixel, within
@@ -118,20 +141,28 @@ def test_cycles_principled_bsdf_is_this_model_within_the_derived_bound(bpy, mode
     (principled_tables.DEVIATION; docs/conventions.md). Measured: at most 3.6e-4 below a value of 1, 2.6e-4
     of the value above (peaks up to 13 at r = 0.1), 0.072 of the bound (metallic 0, r = 0.8: the layering's S)."""
     for roughness in (0.1, 0.4, 0.8):
-        desc = scene(model, roughness)
-        result = RENDERERS["cycles-matched"].run(desc, spp=1)
-        p = result.passes
-        P, N = p["Position"].astype(float), p["Normal"].astype(float)
-        bound = bounds.cycles_bound(desc, P, N, p["index"])
-        covered = result.rgba[..., 3] > 0
-        assert set(np.unique(p["index"][covered])) == {0, 1, 2}
-        rgb = result.rgba[..., :3].astype(float)
-        ref = reference.shade_passes(desc, P, N, p["index"])[..., :3]
-        outside = ((rgb < bound.lo) | (rgb > bound.hi)) & covered[..., None]
-        error = np.abs(rgb - ref)[covered]
-        assert not outside.any(), f"r = {roughness}: {outside.sum()} values outside; largest error {error.max():.3g}"
-        assert (error / np.maximum(np.abs(ref[covered]), 1.0)).max() < 1e-3
-        assert bounds.share(bound, ref, rgb, covered) < 0.5
+        error, share = assert_cycles_within_bound(scene(model, roughness), {0, 1, 2})
+        print(f"\n{model} r = {roughness}: largest error {error:.3g}, share of the bound {share:.3g}")
+
+
+def phong_vs_principled(size=(192, 48)) -> Scene:
+    desc = presets.get("phong-vs-principled").scene(size)
+    desc.options.saturation = "none"
+    return desc
+
+
+def test_phong_vs_principled_nodes_and_cycles_are_numpy_within_the_derived_bound(bpy):
+    """The preset phong-vs-principled (T4's spheres and their fitted twins, fitted on build, ambient on): the
+    node graphs within their bound of numpy on every covered pixel, and Cycles' own Principled BSDF at one
+    sample within bounds.cycles_bound on every covered pixel of the three twins (the Phong spheres'
+    counterpart is a closest lobe, not exact)."""
+    desc = phong_vs_principled()
+    twins = {k for k, ob in enumerate(desc.objects) if desc.materials[ob.material].specular == "principled"}
+    assert twins == {1, 3, 5} and desc.options.ambient and all(m.ka > 0 for m in desc.materials.values())
+    share = assert_within_bound(RENDERERS["nodes"].run(desc))
+    assert share < 0.5
+    error, cycles_share = assert_cycles_within_bound(desc, twins)
+    print(f"\nnodes: share {share:.3g}; Cycles: largest error {error:.3g}, share {cycles_share:.3g}")
 
 
 def test_cycles_principled_bsdf_agrees_at_the_other_inputs(bpy):
@@ -159,3 +190,82 @@ def test_cycles_principled_bsdf_agrees_at_the_other_inputs(bpy):
         assert not outside.any(), f"{model}: {outside.sum()} values outside"
         ref = reference.shade_passes(desc, P, N, p["index"])[..., :3]
         assert bounds.share(bound, ref, rgb, covered) < 0.5
+
+
+def pictures():
+    """samples/models.py, the doc pictures' script (docs/models.md), by its path."""
+    path = Path(__file__).resolve().parents[2] / "samples" / "models.py"
+    spec = importlib.util.spec_from_file_location("models_pictures", path)
+    models = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(models)
+    return models
+
+
+def test_the_energy_audits_white_metal_keeps_1_up_to_the_tables_error():
+    """Both models are in the energy audit (samples/models.py energy: a Principled panel, a furnace sphere
+    each). Its white metal with Multiscatter GGX reflects 1 by construction: the lobe's albedo E times
+    Kulla and Conty's 1 / E. What is left is the table's: Cycles' lookup Ê of E, so a = E / Ê, and
+    Ê - E is (i) the entries' error, at most QUADRATURE_ERROR each, which a sum of hats of weights 1
+    keeps, plus (ii) linear interpolation's own: the lookup of exact entries against E, computed here from
+    core/energy.py's quadrature of the ggx model at the grid's nodes (another rule, its error stated). So
+    at each of the audit's view angles a is E / (the lookup of exact entries) within (QUADRATURE_ERROR +
+    the quadratures' errors) / Ê; on Cycles' grid (normal view at r = 1) the lookup reads an entry, and
+    a is 1 within that."""
+    audit = pictures()
+    assert audit.families()["Principled"] == ["principled", "principled-ggx"]
+    spheres = dict(audit.furnace_spheres())
+    assert spheres["principled"]["metallic"] == 1.0 == spheres["principled-ggx"]["metallic"]
+    ggx_model, mus, rs = MODELS["ggx"], tables.grid(32), tables.grid(32)
+    shown = [v for v in audit.SHOWN["principled"].albedo if v["metallic"] == 1.0]
+    assert len(shown) == 2
+    worst = furthest = 0.0
+    for values in shown:
+        params = {p.key: p.default for p in MODELS["principled"].params} | values
+        a, a_error = energy.albedo_curve(MODELS["principled"], params, audit.THETAS)
+        r = values["roughness"]
+        for theta, got, got_error in zip(audit.THETAS, a, a_error, strict=True):
+            mu = math.cos(theta)
+            exact, error = albedo_and_error(ggx_model, {"roughness": r, "f0": 1.0}, theta)
+            i, j = (min(int(x * 31), 30) for x in (r, mu))
+            corners = {}
+            for di in (0, 1):
+                for dj in (0, 1):
+                    corners[di, dj] = albedo_and_error(
+                        ggx_model, {"roughness": rs[i + di], "f0": 1.0}, math.acos(mus[j + dj])
+                    )
+            u, v = r * 31 - i, mu * 31 - j
+            lerp = sum(c[0] * (u if di else 1 - u) * (v if dj else 1 - v) for (di, dj), c in corners.items())
+            looked_up = float(tables.energy(r, np.array(mu)))
+            allowance = (tables.QUADRATURE_ERROR + error + max(c[1] for c in corners.values())) / looked_up
+            predicted = exact / lerp  # 1 but for linear interpolation's error (ii)
+            assert abs(got - predicted) <= allowance + got_error, (r, math.degrees(theta), got, predicted)
+            worst = max(worst, abs(got - predicted) / (allowance + got_error))
+            furthest = max(furthest, abs(got - 1.0))
+    normal = energy.albedo(MODELS["principled"], {**params, "roughness": 1.0}, 0.0)
+    assert abs(normal - 1.0) <= (tables.QUADRATURE_ERROR + 1e-12) / tables.tables()["E"][31, 31]
+    print(
+        f"\nfurthest from 1 {furthest:.3g}, share of the allowance {worst:.3g}; normal view, r = 1: {normal - 1:+.2e}"
+    )
+
+
+@pytest.mark.parametrize("name", ["principled", "principled-ggx"])
+def test_cycles_furnace_of_the_audits_principled_is_the_numpy_furnace(bpy, name):
+    """The audit's furnace sphere of each (a white metal, r = 0.7) under a world of radiance 1, rendered by
+    Cycles' own Principled BSDF: as tests/reflection/test_toon.py asks of the toons, the mean over the fully
+    covered pixels within 4 standard deviations of the mean plus numpy's stated error, plus for Multiscatter
+    GGX what Cycles' E may lie from this module's, DEVIATION["E"] through 1 / E: DEVIATION / E_min."""
+    from illumination_lab.core.scene import Material
+    from illumination_lab.renderers import furnace
+
+    desc = energy.furnace_scene(Material(ka=0.0, **dict(pictures().furnace_spheres())[name]), (64, 64))
+    cycles = furnace.white_furnace(desc, spp=256)
+    numpy, error = energy.furnace(desc, size=64, nodes=(64, 128))
+    full = (cycles.rgba[..., 3] == 1.0) & (numpy[..., 3] > 0)
+    diff = (cycles.rgba[..., :3] - numpy[..., :3])[full]
+    noise = cycles.settings["noise_rms"]
+    tables_error = tables.DEVIATION["E"] / tables.tables()["E"][:, 22].min() if name == "principled" else 0.0
+    print(f"\n{name}: mean {diff.mean():+.2e}, noise {noise:.2e}, pixels {full.sum()}, numpy's error {error:.1e}")
+    assert 0.0 < noise < 0.02 and full.sum() > 2000
+    assert abs(diff.mean()) < 4 * noise / math.sqrt(full.sum()) + error + tables_error
+    assert np.sqrt(np.mean(diff**2)) < 1.5 * noise + 1e-4 + tables_error
+    assert np.abs(diff).max() < 6 * noise + 0.015 + tables_error
