@@ -269,3 +269,21 @@ def test_cycles_furnace_of_the_audits_principled_is_the_numpy_furnace(bpy, name)
     assert abs(diff.mean()) < 4 * noise / math.sqrt(full.sum()) + error + tables_error
     assert np.sqrt(np.mean(diff**2)) < 1.5 * noise + 1e-4 + tables_error
     assert np.abs(diff).max() < 6 * noise + 0.015 + tables_error
+
+
+def test_the_width_is_the_converters_closed_form_and_the_fit_finds_the_same_lobe():
+    """Both models declare Walter's alpha = sqrt(2 / (n' + 2)), r = sqrt(alpha) (the converter's closed form,
+    core/convert.py reads it), off the ladder. A white metal under GGX is the ggx lobe at the same roughness:
+    the fit (over the declared search) finds it, residual 0 but for the golden section's 1e-7 in log r,
+    where the closed forms, Walter's here and ggx's half-maximum match, part by 14 %."""
+    from illumination_lab.core import convert, fitting, reflection
+    from illumination_lab.core.lobes import Lobe
+
+    for name in ("principled", "principled-ggx"):
+        assert name in reflection.widths() and name not in reflection.ladder()
+        assert reflection.from_blinn(name, 80.7) == pytest.approx((2.0 / 82.7) ** 0.25, rel=1e-15)
+    assert convert.closed_principled(80.7, 0.5, (0.4,) * 3)[0] == reflection.from_blinn("principled", 80.7)
+    source = Lobe("principled-ggx", {**PARAMS, "roughness": 0.4})
+    fitted, closed = fitting.fit(source, "ggx"), fitting.closed(source, "ggx")
+    assert fitted.width == pytest.approx(0.4, rel=1e-6) and fitted.residual < 1e-6 < closed.residual
+    assert closed.width == pytest.approx(0.455, abs=1e-3)
