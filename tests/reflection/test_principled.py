@@ -287,3 +287,22 @@ def test_the_width_is_the_converters_closed_form_and_the_fit_finds_the_same_lobe
     fitted, closed = fitting.fit(source, "ggx"), fitting.closed(source, "ggx")
     assert fitted.width == pytest.approx(0.4, rel=1e-6) and fitted.residual < 1e-6 < closed.residual
     assert closed.width == pytest.approx(0.455, abs=1e-3)
+
+
+def test_the_models_sheet_of_a_principled_preset_translates_its_roughness():
+    """Through the Width the models sheet takes the `principled` preset: each column the ladder's model at
+    the closed form's width from the spheres' roughness, Beckmann's the same roughness (Walter's map is
+    Beckmann's, both ways), Phong's n the half-maximum match of n' = 2 / r^4 - 2."""
+    from illumination_lab.core import reflection
+    from illumination_lab.core.reflection import translate
+    from illumination_lab.sheets import plans
+
+    desc = presets.get("principled").scene((96, 48))
+    for model in ("beckmann", "phong"):
+        column = plans.translated(desc, model)
+        for key, m in column.materials.items():
+            r = desc.materials[key].params["roughness"]
+            want = r if model == "beckmann" else translate.phong_exponent(2.0 / r**4 - 2.0)
+            assert m.specular == model and m.params[MODELS[model].width.param] == pytest.approx(want, rel=1e-12)
+    plan = plans.model_sheet("principled", (96, 48), [plans.Column("reference")])
+    assert plan.headers == tuple(MODELS[m].width.header for m in reflection.ladder())
