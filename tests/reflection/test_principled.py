@@ -2,7 +2,8 @@
 Cycles' lookup written out by hand; at metallic 1, base colour 1 and GGX, Cook-Torrance with F = 1 exactly;
 the node graphs within the derived bound of numpy; Cycles' own Principled BSDF within the derived bound
 of the model, every covered pixel, metallic 0 / 0.5 / 1 at roughness 0.1 / 0.4 / 0.8, both
-distributions, ambient on."""
+distributions, ambient on, and on phong-vs-principled's twins; the energy audit's white metal and its
+furnace in numpy and Cycles; the Width in the fit and the models sheet."""
 
 import importlib.util
 import math
