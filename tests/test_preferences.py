@@ -84,7 +84,9 @@ def test_renderers_that_take_samples_get_the_preferences_samples(bpy, prefs, mon
         return run
 
     for name, renderer in RENDERERS.items():
-        monkeypatch.setitem(RENDERERS, name, dataclasses.replace(renderer, run=recording(name)))
+        monkeypatch.setitem(
+            RENDERERS, name, dataclasses.replace(renderer, run=recording(name), cannot_render=lambda desc: None)
+        )
     monkeypatch.setattr(view, "render_live", recording("nodes"))
     for name in RENDERERS:
         view.render_view(context(bpy.data.scenes[build.LAB_SCENE]), name)

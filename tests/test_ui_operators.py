@@ -15,6 +15,7 @@ from illumination_lab.core import exr, parameters, reference
 from illumination_lab.core.scene import Scene
 from illumination_lab.operators import render_view, view
 from illumination_lab.operators.shading import SHADING_ITEMS, ILLUMINATION_LAB_OT_set_shading
+from illumination_lab.renderers import registry
 from illumination_lab.renderers.live import plain_values
 from illumination_lab.renderers.registry import RENDERERS
 
@@ -298,12 +299,15 @@ def test_undo_after_render_view_removes_the_image(undoable, out):
 # The renderers a sheet may leave out, and why (each a fragment of its one-line reason). Every other
 # renderer must render: OSL's shadow rays in their own process (addon/osl_render.py) and EEVEE headless
 # on EGL included, on every build this suite runs on.
+# Mitsuba 3 is an optional extra (make mitsuba): where it is not installed, its renderer says so in its cell.
+OPTIONAL = {"mitsuba-direct": "not installed"} if registry.mitsuba_missing() else {}
 SHEET_FAILURES = {
-    "phong-n": {"projected-shadow": "exactly one ground"},  # S16a projects onto a plane; none here
-    "shadows": {},  # a ground and one light: every renderer takes it
+    "phong-n": {"projected-shadow": "exactly one ground", **OPTIONAL},  # S16a projects onto a plane; none here
+    "shadows": {**OPTIONAL},  # a ground and one light: every renderer takes it
     "multi-light": {  # two lights, no ground
         "projected-shadow": "exactly one light",
         "eevee": "term-matched for exactly one light",  # the light's tree rides in the BSDF colours
+        **OPTIONAL,
     },
 }
 

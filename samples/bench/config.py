@@ -17,6 +17,7 @@ PATH_ORDER = (  # every registered renderer has a plan, and so has each study (p
     "cycles-local-shadow",
     "projected-shadow",
     "eevee",
+    "mitsuba-direct",
     *STUDIES,
 )
 WHITTED_DEPTH = 3  # of the numpy tracer, its converged image and cycles-whitted alike

@@ -101,6 +101,17 @@ def plan_projected(b: Bench, plan: SizePlan) -> None:
     against_local(b, plan, name, name, "shadows", RENDERERS[name].run, shadows=True)
 
 
+def plan_mitsuba_direct(b: Bench, plan: SizePlan) -> None:
+    """Mitsuba 3's local terms (an optional extra, docs/mitsuba.md) against the numpy local model, where it
+    is installed; else one line says why there is no row."""
+    name = "mitsuba-direct"
+    reason = RENDERERS[name].cannot_render(b.desc("local", plan.size))
+    if reason:
+        print(f"  {name}: no rows ({reason})")
+        return
+    against_local(b, plan, name, name, "local", RENDERERS[name].run, profile=False, engine="Mitsuba 3")
+
+
 def plan_whitted(b: Bench, plan: SizePlan) -> None:
     """S18's numpy tracer against its own converged multisampled image (stratified, seeds 1 and 2)."""
     conv = b.whitted(plan)
@@ -144,6 +155,7 @@ PLANS: dict[str, Callable[[Bench, SizePlan], None]] = {
     "cycles-local-shadow": plan_local_shadow,
     "projected-shadow": plan_projected,
     "eevee": plan_eevee,
+    "mitsuba-direct": plan_mitsuba_direct,
     "models": plan_models,
     "live": plan_live,
     "command-line": plan_command_line,
