@@ -147,6 +147,8 @@ def counterpart(g: Graph, model: ReflectionModel, params: dict) -> bpy.types.Nod
     exact = c.is_exact(params, bpy.app.version)
     node = g.node(c.node, f"{model.title} ({'exact' if exact else 'closest lobe'})", **c.settings)
     for name, value in c.inputs(params).items():
+        if name not in node.inputs and not exact:  # this Blender's node lacks it (4.2's Principled: Diffuse Roughness)
+            continue
         g.feed(node.inputs[name], value)
     return node
 

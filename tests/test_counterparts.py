@@ -32,20 +32,26 @@ def scene_of(model: str, preset: str, size=SIZE):
 
 def twin_description(desc):
     """`desc` with each lit term's model replaced by its counterpart's twin (Counterpart.twin): the model
-    whose own BRDF the node computes, checked to build the same node and to be exact on this Blender."""
+    whose own BRDF the node computes, checked to build the same node and to be exact, skipped on a Blender
+    whose kernel the twin is not exact on (Counterpart.blender)."""
     import bpy
+
+    def exact(name: str, c, params: dict) -> None:
+        assert c.is_exact(params), f"{name} is not exact at {params}"
+        if not c.is_exact(params, bpy.app.version):
+            pytest.skip(f"{name} is exact on Blender {c.blender} only, not on {bpy.app.version_string}")
 
     for name, m in desc.materials.items():
         for term in TERMS:
             model = reflection.MODELS[getattr(m, term)]
             c = model.counterpart
             if c.twin is None:
-                assert c.is_exact(m.params, bpy.app.version), f"{model.name}: not exact, and no twin"
+                exact(model.name, c, m.params)
                 continue
             twin_name, params = c.twin({p.key: m.params[p.key] for p in model.params})
             t = reflection.MODELS[twin_name].counterpart
             assert (t.node, t.settings, t.inputs(params)) == (c.node, c.settings, c.inputs(m.params))
-            assert t.is_exact(params, bpy.app.version), f"{model.name}'s twin {twin_name} is not exact here"
+            exact(f"{model.name}'s twin {twin_name}", t, params)
             desc = with_setting(desc, name, term, twin_name)
             for key, value in params.items():
                 desc = with_setting(desc, name, key, value)
@@ -60,8 +66,9 @@ def test_every_counterpart_among_lit_neighbours_is_its_twins_local_model(bpy, mo
     desc.options.ambient = True
     desc.options.saturation = "none"  # the highlights' own values, above 1 too
     assert len(desc.objects) > 1 and any(np.max(desc.ambient) * m.ka > 0 for m in desc.materials.values())
+    twin = twin_description(desc)
     result = RENDERERS["cycles-matched"].run(desc, spp=1)
-    measured = assert_exact_in_cycles(twin_description(desc), result.passes, result.rgba)
+    measured = assert_exact_in_cycles(twin, result.passes, result.rgba)
     assert measured["pixels"] > 1000, measured
 
 

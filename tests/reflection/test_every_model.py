@@ -146,6 +146,9 @@ def test_cycles_renders_the_declared_counterpart(bpy, name):
         m = desc.materials[next(x.material for x in desc.objects if x.name == ob.name)]
         (node,) = (n for n in ob.active_material.node_tree.nodes if n.bl_idname in kinds)
         for key, value in c.inputs(m.params).items():
+            if key not in node.inputs:  # this Blender's node lacks it: the counterpart must not claim exactness here
+                assert not c.is_exact(m.params, bpy.app.version), (ob.name, key)
+                continue
             socket = node.inputs[key]
             if socket.type == "RGBA" and len(value) == 3:  # a colour given as RGB gets alpha 1 (Graph.feed)
                 value = (*value, 1.0)

@@ -114,6 +114,14 @@ def test_the_node_graphs_render_numpy_within_the_derived_bound(bpy, graphs):
     assert assert_within_bound(result) < 0.5
 
 
+def skip_unless_exact_here(bpy):
+    """Cycles' Principled is the model on the Blender versions its counterpart names alone (its closure is
+    5.0's; 4.2's has no Diffuse Roughness)."""
+    c = MODELS["principled"].counterpart
+    if not c.is_exact(PARAMS, bpy.app.version):
+        pytest.skip(f"Cycles' Principled BSDF is the model on Blender {c.blender} only, not {bpy.app.version_string}")
+
+
 def assert_cycles_within_bound(desc: Scene, principled: set[int]) -> tuple[float, float]:
     """Cycles' term-matched render at one sample against the model on its own passes: every covered pixel of
     the objects `principled` (their Principled BSDF the exact counterpart) within bounds.cycles_bound, the
@@ -141,6 +149,7 @@ def test_cycles_principled_bsdf_is_this_model_within_the_derived_bound(bpy, mode
     bounds.cycles_bound of the model, its tables' entries widened by what Cycles' own may differ
     (principled_tables.DEVIATION; docs/conventions.md). Measured: at most 3.6e-4 below a value of 1, 2.6e-4
     of the value above (peaks up to 13 at r = 0.1), 0.072 of the bound (metallic 0, r = 0.8: the layering's S)."""
+    skip_unless_exact_here(bpy)
     for roughness in (0.1, 0.4, 0.8):
         error, share = assert_cycles_within_bound(scene(model, roughness), {0, 1, 2})
         print(f"\n{model} r = {roughness}: largest error {error:.3g}, share of the bound {share:.3g}")
@@ -162,6 +171,7 @@ def test_phong_vs_principled_nodes_and_cycles_are_numpy_within_the_derived_bound
     assert twins == {1, 3, 5} and desc.options.ambient and all(m.ka > 0 for m in desc.materials.values())
     share = assert_within_bound(RENDERERS["nodes"].run(desc))
     assert share < 0.5
+    skip_unless_exact_here(bpy)
     error, cycles_share = assert_cycles_within_bound(desc, twins)
     print(f"\nnodes: share {share:.3g}; Cycles: largest error {error:.3g}, share {cycles_share:.3g}")
 
@@ -170,6 +180,7 @@ def test_cycles_principled_bsdf_agrees_at_the_other_inputs(bpy):
     """IOR, Specular IOR Level, Specular Tint (a metal's F82 tint and the dielectric's F0 scale) and
     Diffuse Roughness (Cycles' Oren-Nayar under the layer), one sphere each, both distributions: every
     covered pixel within the same bound. Measured: largest error 1.7e-5, 0.044 of the bound."""
+    skip_unless_exact_here(bpy)
     others = (
         {"eta": 1.33, "specular_ior_level": 0.2, "specular_tint": 0.5, "metallic": 0.0, "roughness": 0.3},
         {"eta": 1.5, "specular_ior_level": 0.5, "specular_tint": 0.3, "metallic": 0.7, "roughness": 0.5},
