@@ -19,6 +19,7 @@ from ..core.scene import Material
 from ..nodes.material import illumination_node, models_of, read_material
 
 PRINCIPLED = "BSDF_PRINCIPLED"
+DIFFUSE = "Diffuse Roughness"  # Blender 4.3 on; 4.2's Principled has none, its diffuse layer Lambert (roughness 0)
 NOTHING = "has no Principled BSDF, nor an Illumination Model node whose specular model has a width"
 COLUMNS = (
     "material",
@@ -59,7 +60,7 @@ def read_principled(node: bpy.types.Node) -> Material:
         eta=min(max(float(inputs["IOR"].default_value), 1.0), convert.IOR_MAX),
         specular_ior_level=min(float(inputs["Specular IOR Level"].default_value), 1.0),
         specular_tint=tint,
-        diffuse_roughness=float(inputs["Diffuse Roughness"].default_value),
+        diffuse_roughness=float(inputs[DIFFUSE].default_value) if DIFFUSE in inputs else 0.0,
     )
 
 
@@ -95,7 +96,8 @@ def write_twin(mat: bpy.types.Material, result: convert.Result) -> bpy.types.Mat
         node.inputs["IOR"].default_value = p["eta"]
         node.inputs["Metallic"].default_value = p["metallic"]
         node.inputs["Specular IOR Level"].default_value = convert.TWIN["specular_ior_level"]
-        node.inputs["Diffuse Roughness"].default_value = convert.TWIN["diffuse_roughness"]
+        if DIFFUSE in node.inputs:
+            node.inputs[DIFFUSE].default_value = convert.TWIN["diffuse_roughness"]
         twin.use_fake_user = True
         return twin
     twin = bpy.data.materials.new(f"{mat.name} (slides)")

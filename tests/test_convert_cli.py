@@ -47,7 +47,8 @@ for i, (r, metal, ior) in enumerate(((0.2, 0.0, 1.45), (0.5, 0.0, 1.5), (0.6, 1.
     node.inputs["Roughness"].default_value = r
     node.inputs["Metallic"].default_value = metal
     node.inputs["IOR"].default_value = ior
-    node.inputs["Diffuse Roughness"].default_value = 0.0
+    if "Diffuse Roughness" in node.inputs:  # Blender 4.3 on
+        node.inputs["Diffuse Roughness"].default_value = 0.0
     mat.use_fake_user = True
 glow = bpy.data.materials.new("Glow")
 if glow.node_tree is None:
@@ -58,6 +59,7 @@ glow.use_fake_user = True
 for m in bpy.data.materials:
     m.use_fake_user = True
 bpy.ops.wm.save_as_mainfile(filepath={path!r})
+PACKAGE.unregister()  # bpy 4.2 crashes at exit while an add-on's classes are registered
 """
 
 COUNT = """
@@ -213,7 +215,8 @@ def test_convert_material_operator_adds_the_twin_and_leaves_the_source(bpy):
     assert tuple(node.inputs["Base Color"].default_value[:3]) == pytest.approx(want["base_color"], rel=1e-6)
     plain = bpy.data.objects.new("Cube", bpy.data.meshes.new("Cube"))
     plain.data.materials.append(bpy.data.materials.new("Plain"))
-    plain.active_material.node_tree.nodes.clear()
+    if plain.active_material.node_tree is not None:  # Blender 5.0 gives a new material a Principled BSDF
+        plain.active_material.node_tree.nodes.clear()
     scene.collection.objects.link(plain)
     with bpy.context.temp_override(scene=scene, object=plain, active_object=plain):
         assert not bpy.ops.illumination_lab.convert_material.poll()
