@@ -24,8 +24,9 @@ from ..core import exr, illumination, interrupt
 from ..nodes import sphere
 from .registry import CannotRender
 
-# What Cycles logs (on stdout in 5.x, stderr before) when a shader needs more than its SVM stack's 255 floats:
-# it compiles the shader anyway, its values read from the wrong slots, and renders a plausible wrong image.
+# What Cycles logs (on stdout in 5.x, stderr before: render_logged moves it to stdout) when a shader needs more
+# than its SVM stack's 255 floats: it compiles the shader anyway, its values read from the wrong slots, and
+# renders a plausible wrong image.
 SVM_OVERFLOW = "out of SVM stack space"
 PASSES = ("Combined", "Depth", "Position", "Normal", "IndexOB", "Debug Sample Count")  # the last: adaptive Cycles
 
@@ -126,8 +127,9 @@ def render_passes(scene: bpy.types.Scene, objects=None, normalize: bool = True) 
 
 def render_logged(scene: bpy.types.Scene) -> str:
     """Render `scene` (write_still), returning what Blender wrote to stdout and stderr meanwhile, which is
-    passed on as it was (an interrupted render's too): Cycles reports a shader it could not compile only there."""
-    text = []
+    passed on (an interrupted render's too): Cycles reports a shader it could not compile only there. Its
+    SVM overflow lines go to stdout, where 5.x writes them (before, stderr): the refusal is stderr's one line."""
+    text = {}
     for stream in (sys.stdout, sys.stderr):
         stream.flush()
     with ExitStack() as stack:
@@ -144,8 +146,14 @@ def render_logged(scene: bpy.types.Scene) -> str:
                 os.dup2(saved[fd], fd)
                 os.close(saved[fd])
                 log.seek(0)
-                data = log.read()
-                text.append(data.decode(errors="replace"))
-                while data:
-                    data = data[os.write(fd, data) :]
-    return "".join(text)
+                text[fd] = log.read().decode(errors="replace").splitlines(keepends=True)
+            overflow = [line for line in text[2] if SVM_OVERFLOW in line]
+            _write(1, text[1] + overflow)
+            _write(2, [line for line in text[2] if SVM_OVERFLOW not in line])
+    return "".join(text[1] + text[2])
+
+
+def _write(fd: int, lines: list[str]) -> None:
+    data = "".join(lines).encode()
+    while data:
+        data = data[os.write(fd, data) :]
