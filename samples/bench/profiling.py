@@ -26,16 +26,22 @@ class Profiler:
 
     def __init__(self, bpy):
         self.log: list[tuple[float, str]] = []
+        self.layers: set[str] = set()  # "<scene>, <view layer>": a status field of Blender 4.x's messages
         bpy.app.handlers.render_stats.append(self._stats)
-        bpy.app.handlers.render_pre.append(self._mark("pre"))
+        bpy.app.handlers.render_pre.append(self._pre)
         bpy.app.handlers.render_post.append(self._mark("post"))
 
     def _stats(self, stats, *_):
-        # "Remaining: 00:00.10 | Mem: 18M | Sample 1/8": the message is what follows the status fields.
+        # "Remaining: 00:00.10 | Mem: 18M | Sample 1/8" (4.2: "Fra:1 Mem:18M (Peak 18M) | Time:00:00.10 |
+        # Mem:0.4M, Peak:0.4M | Scene, ViewLayer | Sample 1/8"): the message is what follows the status fields.
         fields = stats.split(" | ")
-        while len(fields) > 1 and fields[0].startswith(self.STATUS):
+        while len(fields) > 1 and (fields[0].startswith(self.STATUS) or fields[0] in self.layers):
             fields.pop(0)
         self.log.append((time.perf_counter(), " | ".join(fields)))
+
+    def _pre(self, scene, *_):
+        self.layers = {f"{scene.name}, {layer.name}" for layer in scene.view_layers}
+        self._mark("pre")()
 
     def _mark(self, what):
         def handler(*_):
