@@ -13,7 +13,6 @@ import json
 import os
 import re
 import resource
-import shutil
 import signal
 import subprocess
 import sys
@@ -25,6 +24,7 @@ import pytest
 
 from illumination_lab.core import presets, scene
 from support import signals
+from support.users import someone_else
 
 SAMPLES = Path(__file__).resolve().parents[1] / "samples"
 BLOCKING = Path(__file__).resolve().parent / "scripts" / "blocking_write.py"
@@ -53,15 +53,6 @@ def refused(done: subprocess.CompletedProcess, *words: str) -> str:
 
 def snapshot(folder: Path) -> dict[str, bytes | None]:
     return {str(p.relative_to(folder)): p.read_bytes() if p.is_file() else None for p in sorted(folder.rglob("*"))}
-
-
-def someone_else() -> list[str]:
-    """A prefix that runs a command as a user a folder's permissions bind (root writes into any folder)."""
-    if os.geteuid() != 0:
-        return []
-    if shutil.which("setpriv") is None:
-        pytest.skip("root, and no setpriv to run as another user: no permission binds root")
-    return ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"]
 
 
 @pytest.fixture

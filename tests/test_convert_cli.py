@@ -16,6 +16,8 @@ from pathlib import Path
 
 import pytest
 
+from support.users import someone_else
+
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPT = ROOT / "samples" / "convert.py"
 
@@ -155,15 +157,6 @@ def test_without_save_as_nothing_but_the_csv(blend_file, tmp_path):
     assert done.returncode == 0, done.stderr
     assert snapshot(blend_file.parent) == before
     assert [r["material"] for r in csv.DictReader((tmp_path / "r.csv").open())] == ["T5 0", "Principled 1"]
-
-
-def someone_else() -> list[str]:
-    """A prefix that runs as a user whom file permissions bind (they do not bind root)."""
-    if os.geteuid() != 0:
-        return []
-    if shutil.which("setpriv") is None:
-        pytest.skip("root, and no setpriv to run as another user")
-    return ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"]
 
 
 @pytest.mark.parametrize("case", ["no principled node", "missing", "unreadable", "save over the source"])
