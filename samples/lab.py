@@ -6,6 +6,7 @@ extension; the add-on's own modules use relative imports only, so they work eith
 """
 
 import importlib.util
+import os
 import sys
 from pathlib import Path
 
@@ -22,6 +23,11 @@ def load():
         module = importlib.util.module_from_spec(spec)
         sys.modules[NAME] = module
         spec.loader.exec_module(module)
+    # bpy 5.3 sets OCIO to its own colour config when imported, and a child bpy that inherits it logs "Using
+    # config from OCIO" on stdout (a script's output): a bpy's own config is what bpy finds without it
+    ocio = Path(os.environ.get("OCIO", ""))
+    if ocio.parts[-3:] == ("datafiles", "colormanagement", "config.ocio") and "bpy" in ocio.parts:
+        del os.environ["OCIO"]
     return sys.modules[NAME]
 
 
