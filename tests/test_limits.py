@@ -78,20 +78,35 @@ def many_lights(n: int, kinds=KINDS, size=(32, 16)) -> Scene:
     return desc
 
 
-def test_192_lights_past_the_svm_stack_are_refused_in_one_line_and_the_reference_renders_them(tmp_path):
+def refused_or_held(desc: Scene) -> None:
+    """The node path refuses where Cycles logs an SVM overflow; where it logs none, its stack holds the
+    shaders and the render lies inside its bound (bpy 5.3 holds 512 of these lights; 4.2 and 5.0 hold 80
+    point lights, not 128)."""
+    try:
+        result = render_nodes(desc)
+    except CannotRender as refused:
+        assert "out of SVM stack space" in str(refused)
+        return
+    assert_within_bound(result)
+
+
+def test_192_lights_past_the_svm_stack_are_refused_in_one_line_and_the_reference_renders_them(bpy, tmp_path):
     """The issue's scene: Cycles logged "out of SVM stack space" for each sphere's shader and the image
     was off the reference by up to 1.0, exit 0. The reference has no such limit."""
     desc = many_lights(192)
-    line = assert_refused(run(tmp_path / "nodes", desc), tmp_path / "nodes", "SVM stack", "255 floats")
-    assert all(name in line for name in ("left", "centre", "right"))  # the shaders Cycles named
+    done = run(tmp_path / "nodes", desc)
+    if done.returncode == 0:  # no overflow logged: the stack holds it (bpy 5.3)
+        refused_or_held(desc)
+    else:
+        line = assert_refused(done, tmp_path / "nodes", "SVM stack", "255 floats")
+        assert all(name in line for name in ("left", "centre", "right"))  # the shaders Cycles named
     image = assert_rendered(run(tmp_path / "reference", desc, "reference"), tmp_path / "reference", desc)
     assert np.array_equal(image, reference.render(desc))
 
 
 @pytest.mark.parametrize("n, kinds", [(128, ("point",)), (160, ("directional",))], ids=["128 point", "160 sun"])
 def test_more_lights_than_the_stack_holds_are_refused_whatever_their_kind(bpy, n, kinds):
-    with pytest.raises(CannotRender, match="out of SVM stack space"):
-        render_nodes(many_lights(n, kinds))
+    refused_or_held(many_lights(n, kinds))
 
 
 def test_lights_the_stack_holds_render_inside_their_bound(bpy):
