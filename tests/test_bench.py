@@ -65,7 +65,7 @@ def test_profiler_charges_each_progress_message_to_its_phase():
         "<post>",
     ]
     profiler = object.__new__(profiling.Profiler)  # no handlers: the messages are fed by hand
-    profiler.log = []
+    profiler.log, profiler.layers = [], set()  # no scene: no 4.x "<scene>, <view layer>" field
     for text in messages:
         profiler._stats(text)
     profiler.log = [(float(t), text) for t, (_, text) in enumerate(profiler.log)]  # one second each
