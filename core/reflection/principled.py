@@ -304,36 +304,45 @@ def preset(name: str, model: str, title: str) -> SphereRow:
     )
 
 
-MODEL = ReflectionModel(
-    name="principled",
-    term="specular",
-    reciprocal=False,  # the diffuse layer is scaled by 1 - the specular layer's albedo towards V alone
-    title="Principled BSDF (Cycles)",
-    source="Blender 5.0 svm/closure.h, bsdf_microfacet.h: GGX with Kulla-Conty multiscatter, F82-Tint, layering",
-    params=PARAMS,
-    numpy=numpy,
-    nodes=nodes,
-    counterpart=counterpart("MULTI_GGX"),
-    # The converter's closed form (core/convert.py reads it here): Walter et al. 2007's alpha = sqrt(2 / (n'
-    # + 2)), Blender's r = sqrt(alpha), Beckmann's map, not ggx.py's half-maximum match; off the ladder
-    width=beckmann_width("Principled"),
-    showcase=SHOWCASE,
-    presets=(preset("principled", "principled", "Principled BSDF, Multiscatter GGX"),),
-)
+def model(name, title, lobe, numpy_fn, nodes_fn, distribution, header, shows) -> ReflectionModel:
+    """One of this file's two models: the same parameters, showcase and layering, one distribution each."""
+    return ReflectionModel(
+        name=name,
+        term="specular",
+        reciprocal=False,  # the diffuse layer is scaled by 1 - the specular layer's albedo towards V alone
+        title=title,
+        source=f"Blender 5.0 svm/closure.h, bsdf_microfacet.h: {lobe}, F82-Tint, layering",
+        params=PARAMS,
+        numpy=numpy_fn,
+        nodes=nodes_fn,
+        counterpart=counterpart(distribution),
+        # The converter's closed form (core/convert.py reads it here): Walter et al. 2007's alpha = sqrt(2 /
+        # (n' + 2)), Blender's r = sqrt(alpha), Beckmann's map, not ggx.py's half-maximum match; off the ladder
+        width=beckmann_width(header),
+        showcase=SHOWCASE,
+        presets=(preset(name, name, shows),),
+    )
 
-MODEL_GGX = ReflectionModel(
-    name="principled-ggx",
-    term="specular",
-    reciprocal=False,  # the diffuse layer is scaled by 1 - the specular layer's albedo towards V alone
-    title="Principled BSDF, GGX (Cycles)",
-    source="Blender 5.0 svm/closure.h, bsdf_microfacet.h: single-scatter GGX, F82-Tint, layering",
-    params=PARAMS,
-    numpy=numpy_ggx,
-    nodes=nodes_ggx,
-    counterpart=counterpart("GGX"),
-    width=beckmann_width("Principled GGX"),
-    showcase=SHOWCASE,
-    presets=(preset("principled-ggx", "principled-ggx", "Principled BSDF, GGX"),),
+
+MODEL = model(
+    "principled",
+    "Principled BSDF (Cycles)",
+    "GGX with Kulla-Conty multiscatter",
+    numpy,
+    nodes,
+    "MULTI_GGX",
+    "Principled",
+    "Principled BSDF, Multiscatter GGX",
+)
+MODEL_GGX = model(
+    "principled-ggx",
+    "Principled BSDF, GGX (Cycles)",
+    "single-scatter GGX",
+    numpy_ggx,
+    nodes_ggx,
+    "GGX",
+    "Principled GGX",
+    "Principled BSDF, GGX",
 )
 
 MODELS = (MODEL, MODEL_GGX)  # this file's two models, one per distribution
