@@ -67,6 +67,7 @@ def test_the_benchmark_times_every_kind_of_edit_and_the_command_line(tmp_path):
         assert r["size"] == "32x32" and r["latency_s"] > 0.0 and math.isfinite(r["ratio"]) and r["ratio"] > 0.0
         steps = sum(v for k, v in r["phases"].items() if not k.startswith("cycles "))
         assert 0.0 < steps <= r["latency_s"] + 1e-9 and r["phases"]["cycles sampling"] > 0.0, r
+        assert 0.0 < r["shown_s"] < r["latency_s"], r  # the readback is not part of a shown frame
     (row,) = report["command_line"]
     assert row["size"] == "32x16" and row["end_to_end_s"] > row["bpy_start_s"] > 0.0
     assert row["end_to_end_s"] > row["build_s"] + row["render_s"] > 0.0 and row["sweep_s"] > 0.0

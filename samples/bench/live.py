@@ -85,7 +85,7 @@ def plan_live(b: Bench, plan: SizePlan) -> None:
     one_shot = lambda: RENDERERS["nodes"].run(desc)  # noqa: E731  (a scene of its own: the lab scene stays)
     one_shot()  # warm-up
     for name, edit in EDITS.items():
-        shots, latencies, phases = [], [], []
+        shots, latencies, shown, phases = [], [], [], []
         scene = build.lab_scene()
         build.build_scene(desc, scene, BuildSpec(graphs=Graphs.LIVE))
         with LiveFrames(scene) as frames:
@@ -99,6 +99,7 @@ def plan_live(b: Bench, plan: SizePlan) -> None:
                 edit(scene, k)
                 frames.frame()
                 latencies.append(time.perf_counter() - start)
+                shown.append(latencies[-1] - frames.phases["save"] - frames.phases["read"])  # the UI reads nothing
                 steps = {"edit": latencies[-1] - sum(frames.phases.values()), **frames.phases}
                 phases.append({**steps, **{f"cycles {n}": t for n, t in b.profiler.phases().items()}})
         latency, shot = statistics.median(latencies), statistics.median(shots)
@@ -109,6 +110,7 @@ def plan_live(b: Bench, plan: SizePlan) -> None:
             "runs": b.config.runs,
             "latency_s": latency,
             "latency_runs": latencies,
+            "shown_s": statistics.median(shown),
             "one_shot_s": shot,
             "ratio": latency / shot,
             "phases": {

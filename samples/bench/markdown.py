@@ -321,11 +321,13 @@ def live(rows: list[dict]) -> list[str]:
         " next frame's pixels in numpy (renderers/live.py: no rebuild, Cycles' session kept, the Combined"
         " pass alone read from the Render Result), the median over the rounds; in each round the one-shot"
         " build + render of the same scene (the `nodes` renderer) is timed too, and the ratio is to its median."
+        " Shown: the same less the Render Result's save and read, which the UI, showing it, does not do."
         f" Target: at most {TARGET_S} s at 512 x 512 (issue 24).",
     )
-    header = ["edit", "size", "latency", "one-shot build + render", "latency / one-shot"]
+    header = ["edit", "size", "latency", "shown", "one-shot build + render", "latency / one-shot"]
     rows_out = [
-        [r["edit"], r["size"], f"{r['latency_s']:.3f} s", f"{r['one_shot_s']:.3f} s", f"{r['ratio']:.2f}"]
+        [r["edit"], r["size"], f"{r['latency_s']:.3f} s", f"{r['shown_s']:.3f} s", f"{r['one_shot_s']:.3f} s"]
+        + [f"{r['ratio']:.2f}"]
         + [f"{v:.3f}" for v in live_steps(r["phases"]).values()]
         for r in rows
     ]
