@@ -88,9 +88,10 @@ def _ior_inputs(params):
 
 
 def _fresnel_dielectric(c, eta):
+    # eta = 1 at grazing (an IOR level of 0) is 0 / 0: no interface reflects nothing, as the nodes give
     t = np.sqrt(np.maximum(eta * eta - (1.0 - c * c), 0.0)) / eta
-    rs = (c - eta * t) / (c + eta * t)
-    rp = (t - eta * c) / (eta * c + t)
+    rs = (c - eta * t) / np.maximum(c + eta * t, 1e-30)
+    rp = (t - eta * c) / np.maximum(eta * c + t, 1e-30)
     return 0.5 * (rs * rs + rp * rp)
 
 

@@ -99,6 +99,26 @@ def test_a_white_metal_with_ggx_is_cook_torrance_without_fresnel():
     np.testing.assert_allclose(multi, single / tables.energy(0.4, d.NV), rtol=1e-12)
 
 
+def test_no_dielectric_layer_is_finite_at_grazing_and_reflects_no_specular():
+    """An IOR level of 0 removes the dielectric layer (f0 = 0, eta = 1). At V.H = 0 (L = -V in the tangent
+    plane) the Fresnel of eta = 1 is 0 / 0: the model must stay finite, warn of nothing, and equal its
+    diffuse layer alone (metallic 0), the same with either distribution."""
+    from illumination_lab.core.reflection.directions import Directions
+    from illumination_lab.core.reflection.principled import diffuse_numpy
+
+    N = np.array([[0.0, 0.0, 1.0]] * 3)
+    L = np.array([[1.0, 0.0, 0.0], [0.6, 0.0, 0.8], [1.0, 0.0, 0.0]])
+    V = np.array([[-1.0, 0.0, 0.0], [-0.6, 0.0, 0.8], [0.0, 1.0, 0.0]])
+    params = {**PARAMS, "metallic": 0.0, "specular_ior_level": 0.0}
+    colour = np.array([0.8, 0.5, 0.2])
+    with np.errstate(all="raise"):
+        for name in ("principled", "principled-ggx"):
+            got = MODELS[name].numpy(Directions(N, L, V), colour, params)
+            diffuse = diffuse_numpy(Directions(N, L, V), colour, {"diffuse_roughness": 0.0})
+            assert np.isfinite(got).all(), (name, got)
+            np.testing.assert_array_equal(got, diffuse)
+
+
 def scene(model: str, roughness: float, size=(128, 64)) -> Scene:
     """The principled preset (metallic 0, 0.5, 1, ambient on) at one roughness on every sphere."""
     desc = presets.get(model).scene(size)
