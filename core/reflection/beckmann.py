@@ -12,7 +12,8 @@ Cycles' Glossy BSDF, Beckmann, roughness r: the counterpart is exact.
 import numpy as np
 
 from .base import Counterpart, ReflectionModel, Showcase
-from .microfacet import F0, ROUGHNESS, cook_torrance, cook_torrance_nodes
+from .microfacet import F0, ROUGHNESS, cook_torrance, cook_torrance_lobe, cook_torrance_nodes, visible_normals
+from .mitsuba_bsdf import plugin
 from .translate import beckmann_width
 
 CUT = 0.39  # alpha^2 tan^2 below which Cycles takes Lambda = 0 (a > 1/sqrt(0.39) = 1.601)
@@ -47,6 +48,29 @@ def numpy(d, colour, params):
     return cook_torrance(d, colour, params, distribution, smith_lambda)
 
 
+def distribution_dr(dr, a2, NH):
+    c2 = dr.maximum(NH * NH, C2_MIN)
+    return dr.exp(-(1.0 - c2) / (c2 * a2)) / (np.pi * a2 * (c2 * c2))
+
+
+def lambda_dr(dr, x):
+    a = 1.0 / dr.sqrt(dr.maximum(x, CUT))
+    return dr.select(x < CUT, 0.0, ((0.396 * a - 1.259) * a + 1.0) / ((2.181 * a + 3.535) * a))
+
+
+def lobe(d, colour, params):
+    """numpy's over Dr.Jit directions (mitsuba_bsdf.py)."""
+    return cook_torrance_lobe(d, colour, params, distribution_dr, lambda_dr)
+
+
+SAMPLING = visible_normals("Beckmann")
+
+
+def mitsuba(params, colour):
+    """This BRDF exactly (the height-correlated G: not Mitsuba's roughconductor), written in Python."""
+    return plugin("beckmann_height_correlated", lobe, colour, params, SAMPLING, "specular")
+
+
 def nodes(g, d, colour, params):
     return cook_torrance_nodes(g, d, colour, params, distribution_nodes, smith_lambda_nodes)
 
@@ -59,6 +83,7 @@ MODEL = ReflectionModel(
     params=(ROUGHNESS, F0),
     numpy=numpy,
     nodes=nodes,
+    mitsuba=mitsuba,
     showcase=Showcase(
         "Microfacet, Ward",
         ({"roughness": 0.3}, {"roughness": 0.7}),

@@ -11,7 +11,7 @@ al. (2007) match to the microfacet distribution (N.H)^n: alpha = sqrt(2 / (n + 2
 import numpy as np
 
 from .base import EXPONENT, Counterpart, ReflectionModel, Showcase, SphereRow
-from .mitsuba_bsdf import plugin
+from .mitsuba_bsdf import Sampling, half_vector_pdf, plugin, power_cosine, power_cosine_pdf, reflected
 from .translate import beckmann_roughness, blinn_exponent, blinn_width
 
 
@@ -19,14 +19,29 @@ def numpy(d, colour, params):
     return colour * np.power(d.NH, params["n"]) * d.lit
 
 
-def lobe(d, params):
-    """(N.H)^n on the lit side, over Dr.Jit directions (mitsuba_bsdf.py; eval is zero where N.L <= 0)."""
-    return d.power(d.NH, params["n"]) * d.lit
+def lobe(d, colour, params):
+    """numpy's over Dr.Jit directions (mitsuba_bsdf.py)."""
+    return colour * (d.power(d.NH, params["n"]) * d.lit)
+
+
+def draw(wi, u, params):
+    """H about N with density (n + 1) / (2 pi) (N.H)^n, wo its reflection of the viewer."""
+    import mitsuba as mi
+
+    return reflected(wi, power_cosine(mi.Vector3f(0.0, 0.0, 1.0), u, params["n"]))
+
+
+def density(d, params):
+    return half_vector_pdf(d.dr, power_cosine_pdf(d.dr, d.H.z, params["n"]), d.VH)
+
+
+# (N.H)^n itself: weight 8 V.H / (n + 1); every lit direction has its H above the surface, so it reaches all
+SAMPLING = Sampling(draw, density)
 
 
 def mitsuba(params, colour):
     """This lobe exactly, as a Mitsuba BSDF written in Python."""
-    return plugin("slides_blinn_phong", lobe, colour, params)
+    return plugin("slides_blinn_phong", lobe, colour, params, SAMPLING, "specular")
 
 
 def nodes(g, d, colour, params):

@@ -16,6 +16,7 @@ Cycles' counterpart is the Beckmann lobe Walter et al. (2007) match to (N.H)^n, 
 import numpy as np
 
 from .base import EXPONENT, Counterpart, ReflectionModel, Showcase
+from .blinn_phong import SAMPLING
 from .mitsuba_bsdf import plugin
 from .translate import beckmann_roughness, blinn_width
 
@@ -25,14 +26,16 @@ def numpy(d, colour, params):
     return colour * ((n + 8.0) * 0.125 * np.power(d.NH, n) * np.maximum(d.NL, 0.0) * d.seen)
 
 
-def lobe(d, params):
-    """(n + 8) / 8 (N.H)^n max(N.L, 0) on the seen side, over Dr.Jit directions (eval is 0 where N.L <= 0)."""
-    return (params["n"] + 8.0) * 0.125 * d.power(d.NH, params["n"]) * d.NL * d.seen
+def lobe(d, colour, params):
+    """numpy's over Dr.Jit directions (mitsuba_bsdf.py)."""
+    n = params["n"]
+    return colour * ((n + 8.0) * 0.125 * d.power(d.NH, n) * d.dr.maximum(d.NL, 0.0) * d.seen)
 
 
 def mitsuba(params, colour):
-    """This lobe exactly, as a Mitsuba BSDF written in Python."""
-    return plugin("blinn_phong_normalized", lobe, colour, params)
+    """This lobe exactly, as a Mitsuba BSDF written in Python, drawn as Blinn-Phong's (N.H)^n: weight
+    (n + 8) / (n + 1) N.L V.H."""
+    return plugin("blinn_phong_normalized", lobe, colour, params, SAMPLING, "specular")
 
 
 def nodes(g, d, colour, params):

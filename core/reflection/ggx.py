@@ -16,7 +16,8 @@ GGX's as tan^-4, a glow around the highlight that Beckmann (and Phong) lack.
 import numpy as np
 
 from .base import Counterpart, ReflectionModel, Showcase, SphereRow
-from .microfacet import F0, ROUGHNESS, cook_torrance, cook_torrance_nodes
+from .microfacet import F0, ROUGHNESS, cook_torrance, cook_torrance_lobe, cook_torrance_nodes, visible_normals
+from .mitsuba_bsdf import plugin
 from .translate import ggx_alpha, ggx_width, roughness
 
 
@@ -44,6 +45,23 @@ def numpy(d, colour, params):
     return cook_torrance(d, colour, params, distribution, smith_lambda)
 
 
+def lambda_dr(dr, x):
+    return 0.5 * (dr.sqrt(1.0 + x) - 1.0)
+
+
+def lobe(d, colour, params):
+    """numpy's over Dr.Jit directions (mitsuba_bsdf.py); `distribution` reads the same there."""
+    return cook_torrance_lobe(d, colour, params, lambda dr, a2, NH: distribution(a2, NH), lambda_dr)
+
+
+SAMPLING = visible_normals("GGX")
+
+
+def mitsuba(params, colour):
+    """This BRDF exactly (the height-correlated G: not Mitsuba's roughconductor), written in Python."""
+    return plugin("ggx_height_correlated", lobe, colour, params, SAMPLING, "specular")
+
+
 def nodes(g, d, colour, params):
     return cook_torrance_nodes(g, d, colour, params, distribution_nodes, smith_lambda_nodes)
 
@@ -60,6 +78,7 @@ MODEL = ReflectionModel(
     params=(ROUGHNESS, F0),
     numpy=numpy,
     nodes=nodes,
+    mitsuba=mitsuba,
     showcase=Showcase(
         "Microfacet, Ward",
         ({"roughness": 0.3}, {"roughness": 0.7}, {"roughness": 1.0}),

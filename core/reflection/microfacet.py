@@ -30,6 +30,7 @@ import numpy as np
 
 from ..fold import ZERO, is_constant
 from ..parameters import Param
+from .mitsuba_bsdf import Sampling, half_vector_pdf, reflected
 
 ROUGHNESS = Param(
     "roughness",
@@ -76,6 +77,51 @@ def cook_torrance(d, colour, params, D, Lambda):
     G = 1.0 / (1.0 + Lambda(smith_argument(a2, d.NL)) + Lambda(smith_argument(a2, d.NV)))
     lobe = np.pi * D(a2, d.NH) * G * schlick(params["f0"], d.VH) / (4.0 * np.maximum(d.NV, COS_MIN))
     return colour * (lobe * (d.lit * d.seen * (exact_a2 > ALPHA2_MIN)))
+
+
+# -- the same over Dr.Jit directions (mitsuba_bsdf.py), and its sampling ---------------------------------
+
+
+def cook_torrance_lobe(d, colour, params, D, Lambda):
+    """cook_torrance over Dr.Jit directions: D(dr, a2, N.H) and Lambda(dr, x) are Dr.Jit's."""
+    dr = d.dr
+    exact_a2 = alpha2(params["roughness"])
+    if exact_a2 <= ALPHA2_MIN:  # a delta lobe: 0 under the slides' lights
+        return colour * 0.0
+    a2 = max(exact_a2, ALPHA2_MIN)
+
+    def argument(cos):
+        c = dr.maximum(cos, COS_MIN)
+        return a2 * dr.maximum(1.0 / (c * c) - 1.0, 0.0)
+
+    G = 1.0 / (1.0 + Lambda(dr, argument(d.NL)) + Lambda(dr, argument(d.NV)))
+    s = dr.maximum(1.0 - d.VH, 0.0)
+    f0 = params["f0"]
+    F = f0 + (1.0 - f0) * ((s * s) * (s * s) * s)
+    lobe = math.pi * D(dr, a2, d.NH) * G * F / (4.0 * dr.maximum(d.NV, COS_MIN))
+    return colour * (lobe * (d.lit * d.seen))
+
+
+def visible_normals(kind: str):
+    """The Sampling of Heitz & d'Eon's (2014) visible normals of Mitsuba's distribution `kind` ("GGX",
+    "Beckmann") at alpha = r^2: m drawn with density G1(V) max(V.m, 0) D(m) / (N.V), wo its reflection,
+    so that the weight is F G / G1(V) <= 1. Mitsuba's G1 is the model's 1 / (1 + Lambda): GGX's exactly,
+    Beckmann's Walter's same rational fit."""
+
+    def distribution(params):
+        import mitsuba as mi
+
+        alpha = max(math.sqrt(alpha2(params["roughness"])), math.sqrt(ALPHA2_MIN))
+        return mi.MicrofacetDistribution(getattr(mi.MicrofacetType, kind), alpha, True)
+
+    def draw(wi, u, params):
+        m, _ = distribution(params).sample(wi, u)
+        return reflected(wi, m)
+
+    def density(d, params):
+        return half_vector_pdf(d.dr, distribution(params).pdf(d.wi, d.H), d.VH)
+
+    return Sampling(draw, density)
 
 
 # -- the same as nodes (nodes/graph.py's builder; constants fold) -------------------------------------

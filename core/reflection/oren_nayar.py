@@ -24,6 +24,7 @@ import numpy as np
 
 from ..parameters import Param
 from .base import Counterpart, ReflectionModel, Showcase, SphereRow
+from .mitsuba_bsdf import COSINE, plugin
 
 SIGMA = Param(
     "sigma",
@@ -58,6 +59,27 @@ def numpy(d, colour, params):
     A, B = coefficients(params["sigma"])
     nl, nv, t = cosines(d)
     return colour * (A * nl + B * np.maximum(t, 0.0) * incidence_share(nl, nv))
+
+
+def cosines_dr(d):
+    """cosines() and incidence_share() over Dr.Jit directions (mitsuba_bsdf.py)."""
+    dr = d.dr
+    nl, nv = dr.maximum(d.NL, 0.0), dr.maximum(d.NV, 0.0)
+    top = dr.maximum(nl, nv)
+    return nl, nv, d.LV - nl * nv, dr.clip(nl / dr.select(top > 0.0, top, 1.0), 0.0, 1.0)
+
+
+def lobe(d, colour, params):
+    """numpy's over Dr.Jit directions."""
+    A, B = coefficients(params["sigma"])
+    nl, _, t, share = cosines_dr(d)
+    return colour * (A * nl + B * d.dr.maximum(t, 0.0) * share)
+
+
+def mitsuba(params, colour):
+    """This BRDF exactly, as a Mitsuba BSDF written in Python; drawn cosine-weighted, its weight is
+    A + B max(0, t) / max(N.L, N.V), at most A + B / N.V."""
+    return plugin("oren_nayar_qualitative", lobe, colour, params, COSINE, "diffuse")
 
 
 def coefficient_nodes(g, sigma):
@@ -105,6 +127,7 @@ MODEL = ReflectionModel(
     params=(SIGMA,),
     numpy=numpy,
     nodes=nodes,
+    mitsuba=mitsuba,
     showcase=Showcase("Diffuse", ({"sigma": 0.3}, {"sigma": 1.2}), {"sigma": 0.6}),
     counterpart=Counterpart(
         "ShaderNodeBsdfDiffuse",

@@ -22,7 +22,8 @@ import numpy as np
 from ..fold import ONE, ZERO, is_number
 from ..parameters import Param
 from .base import Counterpart, ReflectionModel, Showcase
-from .oren_nayar import cosine_nodes, cosines, incidence_share, incidence_share_nodes
+from .mitsuba_bsdf import COSINE, plugin
+from .oren_nayar import cosine_nodes, cosines, cosines_dr, incidence_share, incidence_share_nodes
 
 ROUGHNESS = Param(
     "diffuse_roughness",
@@ -66,6 +67,36 @@ def numpy(d, colour, params):
     multi = e_ms * ((1.0 - (a * np.pi + b * G(nv))) * (1.0 - (a * np.pi + b * G(nl))))
     rough = np.pi * (single + nl * multi)
     return colour * np.where(r < LAMBERT_BELOW, nl, rough)
+
+
+def G_dr(dr, c):
+    """G over Dr.Jit arrays."""
+    cc = dr.maximum(c, TAYLOR_BELOW)
+    s = dr.sqrt(dr.maximum(1.0 - cc * cc, 0.0))
+    theta = dr.acos(dr.minimum(cc, 1.0))
+    full = s * (theta - 2.0 / 3.0 - s * cc) + 2.0 / 3.0 * (s / cc) * (1.0 - s * s * s)
+    return dr.select(c < TAYLOR_BELOW, (HALF_PI - 2.0 / 3.0) - c, full)
+
+
+def lobe(d, colour, params):
+    """numpy's over Dr.Jit directions (mitsuba_bsdf.py)."""
+    dr = d.dr
+    r = min(max(params["diffuse_roughness"], 0.0), 1.0)
+    nl, nv, t, share = cosines_dr(d)
+    if r < LAMBERT_BELOW:
+        return colour * nl
+    a, b = coefficients(r)
+    single = a * nl + b * (t * dr.select(t > 0.0, share, nl))
+    rho = dr.clip(colour, 0.0, 1.0)
+    e_avg = a * np.pi + E_AVG_SLOPE * b
+    e_ms = rho * rho * ((1.0 / np.pi) * (e_avg / (1.0 - e_avg))) / (1.0 - rho * (1.0 - e_avg))
+    multi = e_ms * ((1.0 - (a * np.pi + b * G_dr(dr, nv))) * (1.0 - (a * np.pi + b * G_dr(dr, nl))))
+    return colour * (np.pi * (single + nl * multi))
+
+
+def mitsuba(params, colour):
+    """This BRDF exactly, as a Mitsuba BSDF written in Python, drawn cosine-weighted as Cycles draws it."""
+    return plugin("oren_nayar_cycles", lobe, colour, params, COSINE, "diffuse")
 
 
 def select(g, flag, yes, no, label=""):
@@ -117,6 +148,7 @@ MODEL = ReflectionModel(
     params=(ROUGHNESS,),
     numpy=numpy,
     nodes=nodes,
+    mitsuba=mitsuba,
     showcase=Showcase("Diffuse", ({"diffuse_roughness": 1.0},), {"diffuse_roughness": 1.0}),
     counterpart=Counterpart(
         "ShaderNodeBsdfDiffuse",

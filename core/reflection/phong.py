@@ -10,7 +10,7 @@ is higher: that difference is what the comparison shows.
 import numpy as np
 
 from .base import EXPONENT, Counterpart, ReflectionModel, Showcase, SphereRow
-from .mitsuba_bsdf import plugin
+from .mitsuba_bsdf import Sampling, plugin, power_cosine, power_cosine_pdf
 from .translate import beckmann_roughness, blinn_exponent, phong_width
 
 
@@ -18,14 +18,32 @@ def numpy(d, colour, params):
     return colour * np.power(d.RV, params["n"]) * d.lit
 
 
-def lobe(d, params):
-    """(R.V)^n on the lit side, over Dr.Jit directions (mitsuba_bsdf.py)."""
-    return d.power(d.RV, params["n"]) * d.lit
+def lobe(d, colour, params):
+    """numpy's over Dr.Jit directions (mitsuba_bsdf.py)."""
+    return colour * (d.power(d.RV, params["n"]) * d.lit)
+
+
+def draw(wi, u, params):
+    """wo about the viewer's mirror direction R_V with density (n + 1) / (2 pi) (R_V.L)^n, R_V.L being R.V."""
+    import mitsuba as mi
+
+    return power_cosine(mi.reflect(wi), u, params["n"]), True
+
+
+def density(d, params):
+    import mitsuba as mi
+
+    return power_cosine_pdf(d.dr, d.dr.dot(d.wo, mi.reflect(d.wi)), params["n"])
+
+
+# (R.V)^n itself: weight 2 / (n + 1). At n = 0 the lobe is 1 on the whole lit side, half of it beyond 90
+# degrees from R that cos^0 about R never reaches: drawn cosine-weighted there.
+SAMPLING = Sampling(draw, density, lambda params: 1.0 if params["n"] == 0.0 else 0.0)
 
 
 def mitsuba(params, colour):
     """The slides' lobe exactly, as a Mitsuba BSDF written in Python."""
-    return plugin("slides_phong", lobe, colour, params)
+    return plugin("slides_phong", lobe, colour, params, SAMPLING, "specular")
 
 
 def nodes(g, d, colour, params):

@@ -14,6 +14,7 @@ import numpy as np
 
 from .base import EXPONENT, Counterpart, ReflectionModel, Showcase
 from .mitsuba_bsdf import plugin
+from .phong import SAMPLING
 from .translate import beckmann_roughness, blinn_exponent, phong_width
 
 
@@ -22,14 +23,16 @@ def numpy(d, colour, params):
     return colour * ((n + 2.0) * 0.5 * np.power(d.RV, n) * np.maximum(d.NL, 0.0) * d.seen)
 
 
-def lobe(d, params):
-    """(n + 2) / 2 (R.V)^n max(N.L, 0) on the seen side, over Dr.Jit directions (eval is 0 where N.L <= 0)."""
-    return (params["n"] + 2.0) * 0.5 * d.power(d.RV, params["n"]) * d.NL * d.seen
+def lobe(d, colour, params):
+    """numpy's over Dr.Jit directions (mitsuba_bsdf.py)."""
+    n = params["n"]
+    return colour * ((n + 2.0) * 0.5 * d.power(d.RV, n) * d.dr.maximum(d.NL, 0.0) * d.seen)
 
 
 def mitsuba(params, colour):
-    """This lobe exactly, as a Mitsuba BSDF written in Python."""
-    return plugin("phong_normalized", lobe, colour, params)
+    """This lobe exactly, as a Mitsuba BSDF written in Python, drawn as Phong's (R.V)^n: weight
+    (n + 2) / (n + 1) N.L; at n = 0, Lambert's, cosine-weighted: weight 1."""
+    return plugin("phong_normalized", lobe, colour, params, SAMPLING, "specular")
 
 
 def nodes(g, d, colour, params):

@@ -18,12 +18,15 @@ BSDF of that component, Size and Smooth, of colour k_d O_d or k_s O_s, is exact.
 """
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
 from ..fold import is_constant
 from ..parameters import Param
 from .base import Counterpart, Edges, ReflectionModel, Showcase, SphereRow, Width
+from .mitsuba_bsdf import Sampling, plugin
+from .mitsuba_bsdf import cone as cone_draw
 from .oren_nayar_cycles import select
 
 HALF_PI = math.pi / 2.0
@@ -74,6 +77,43 @@ def toon(cosine, size, smooth):
     return np.where(a < reach, band, 0.0) * (cosine > 0.0) * (0.5 / one_minus_cos)
 
 
+def one_minus_cos(reach: float) -> float:
+    """Cycles' one_minus_cos of the cone's angle, as `toon` takes it."""
+    return 1.0 - math.cos(reach) if reach > TAYLOR_BELOW else 0.5 * reach * reach
+
+
+def toon_dr(dr, cosine, size, smooth):
+    """toon() over Dr.Jit arrays (mitsuba_bsdf.py)."""
+    theta, w, reach = (float(x) for x in cone(size, smooth))
+    a = dr.acos(dr.clip(cosine, 0.0, 1.0))
+    ramp = 1.0 - (a - theta) / (w if w > 0.0 else 1.0)
+    band = dr.select(a < theta, 1.0, dr.select(a < theta + w, ramp, 0.0))
+    inside = (a < reach) & (cosine > 0.0)
+    return dr.select(inside, band, 0.0) * (0.5 / one_minus_cos(reach))
+
+
+def toon_sampling(key: str, axis: Callable) -> Sampling:
+    """The closure's own sampling (bsdf_toon.h): uniform in its cone about axis(wi) (N or the viewer's mirror
+    direction), of solid angle 2 pi (1 - cos s) taken exactly as 2 pi 2 sin^2(s / 2): the weight is the band,
+    at most 1, and the draws cover all the band lights, nothing more."""
+
+    def spread(params):
+        _, _, reach = cone(params[f"{key}_toon_size"], params[f"{key}_toon_smooth"])
+        return float(reach), 2.0 * math.sin(0.5 * float(reach)) ** 2
+
+    def draw(wi, u, params):
+        return cone_draw(axis(wi), u, spread(params)[1]), True
+
+    def density(d, params):
+        import mitsuba as mi
+
+        reach, size = spread(params)
+        inside = d.dr.acos(d.dr.clip(d.dr.dot(d.wo, axis(d.wi)), -1.0, 1.0)) < reach
+        return d.dr.select(inside, 1.0 / (2.0 * math.pi * size), 0.0) * mi.Float(1.0)
+
+    return Sampling(draw, density)
+
+
 def toon_nodes(g, cosine, size, smooth):
     theta = g.mul(g.math("MINIMUM", g.math("MAXIMUM", size, SIZE_FLOOR), 1.0), HALF_PI, label="θ max")
     w = g.mul(g.math("MAXIMUM", smooth, 0.0, clamp=True), HALF_PI, label="smooth angle")
@@ -94,6 +134,40 @@ def toon_nodes(g, cosine, size, smooth):
 
 def diffuse_numpy(d, colour, params):
     return colour * toon(d.NL, params["diffuse_toon_size"], params["diffuse_toon_smooth"])
+
+
+def diffuse_lobe(d, colour, params):
+    return colour * toon_dr(d.dr, d.NL, params["diffuse_toon_size"], params["diffuse_toon_smooth"])
+
+
+def glossy_lobe(d, colour, params):
+    value = toon_dr(d.dr, d.RV, params["glossy_toon_size"], params["glossy_toon_smooth"])
+    return colour * (value * (d.lit * d.seen))
+
+
+def normal(wi):
+    import mitsuba as mi
+
+    return mi.Vector3f(0.0, 0.0, 1.0) + 0.0 * wi
+
+
+def mirror(wi):
+    import mitsuba as mi
+
+    return mi.reflect(wi)
+
+
+DIFFUSE_SAMPLING, GLOSSY_SAMPLING = toon_sampling("diffuse", normal), toon_sampling("glossy", mirror)
+
+
+def diffuse_mitsuba(params, colour):
+    """This closure exactly, as a Mitsuba BSDF written in Python."""
+    return plugin("toon_diffuse", diffuse_lobe, colour, params, DIFFUSE_SAMPLING, "diffuse")
+
+
+def glossy_mitsuba(params, colour):
+    """This closure exactly, as a Mitsuba BSDF written in Python."""
+    return plugin("toon_glossy", glossy_lobe, colour, params, GLOSSY_SAMPLING, "specular")
 
 
 def diffuse_nodes(g, d, colour, params):
@@ -168,6 +242,7 @@ DIFFUSE = ReflectionModel(
     params=(size_param("diffuse"), smooth_param("diffuse")),
     numpy=diffuse_numpy,
     nodes=diffuse_nodes,
+    mitsuba=diffuse_mitsuba,
     counterpart=counterpart("DIFFUSE", "diffuse"),
     edges=edges("DIFFUSE", "normal"),
     # hard, it keeps all (normalised over its cone, which lies in the hemisphere); a ramp loses, alike at every view
@@ -194,6 +269,7 @@ GLOSSY = ReflectionModel(
     params=(size_param("glossy"), smooth_param("glossy")),
     numpy=glossy_numpy,
     nodes=glossy_nodes,
+    mitsuba=glossy_mitsuba,
     counterpart=counterpart("GLOSSY", "glossy"),
     edges=edges("GLOSSY", "mirror"),
     # 1 until the cone about R meets the horizon, at theta_V = 90 degrees - s, then its share above it
