@@ -9,6 +9,8 @@ with the shared parts (G, F, alpha = r^2, the edge cases) in microfacet.py. At F
 Cycles' Glossy BSDF, Beckmann, roughness r: the counterpart is exact.
 """
 
+import math
+
 import numpy as np
 
 from .base import Counterpart, ReflectionModel, Showcase
@@ -63,7 +65,14 @@ def lobe(d, colour, params):
     return cook_torrance_lobe(d, colour, params, distribution_dr, lambda_dr)
 
 
-SAMPLING = visible_normals("Beckmann")
+def exact_g1(dr, alpha, cos):
+    """Smith's G1 of the Beckmann distribution itself (Walter et al. 2007, eq. 27 before its fit):
+    2 / (1 + erf(a) + exp(-a^2) / (a sqrt(pi))), a = 1 / (alpha tan theta): the visible normals' own."""
+    a = cos / (alpha * dr.safe_sqrt(1.0 - cos * cos))
+    return 2.0 / (1.0 + dr.erf(a) + dr.exp(-a * a) / (a * math.sqrt(math.pi)))
+
+
+SAMPLING = visible_normals("Beckmann", exact_g1)
 
 
 def mitsuba(params, colour):

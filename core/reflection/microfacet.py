@@ -102,11 +102,11 @@ def cook_torrance_lobe(d, colour, params, D, Lambda):
     return colour * (lobe * (d.lit * d.seen))
 
 
-def visible_normals(kind: str):
+def visible_normals(kind: str, smith_g1=None):
     """The Sampling of Heitz & d'Eon's (2014) visible normals of Mitsuba's distribution `kind` ("GGX",
     "Beckmann") at alpha = r^2: m drawn with density G1(V) max(V.m, 0) D(m) / (N.V), wo its reflection,
-    so that the weight is F G / G1(V) <= 1. Mitsuba's G1 is the model's 1 / (1 + Lambda): GGX's exactly,
-    Beckmann's Walter's same rational fit."""
+    so that the weight is F G / G1(V) <= 1. `smith_g1(dr, alpha, N.V)`: the exact G1 that normalises the
+    draws, where Mitsuba's pdf takes an approximation (Beckmann's rational fit, up to 0.35 % off)."""
 
     def distribution(params):
         import mitsuba as mi
@@ -119,7 +119,13 @@ def visible_normals(kind: str):
         return reflected(wi, m)
 
     def density(d, params):
-        return half_vector_pdf(d.dr, distribution(params).pdf(d.wi, d.H), d.VH)
+        dr, D = d.dr, distribution(params)
+        if smith_g1 is None:
+            visible = D.pdf(d.wi, d.H)
+        else:
+            g1 = smith_g1(dr, D.alpha(), d.NV)
+            visible = D.eval(d.H) * dr.maximum(dr.dot(d.wi, d.H), 0.0) * g1 / dr.maximum(d.NV, COS_MIN)
+        return half_vector_pdf(dr, visible, d.VH)
 
     return Sampling(draw, density)
 
