@@ -15,8 +15,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from illumination_lab.core import illumination, presets, reference
+from illumination_lab.core import energy, illumination, presets, reference, reflection
 from illumination_lab.core.camera import view_vectors
+from illumination_lab.core.interval import Interval
+from illumination_lab.core.reflection.directions import Directions
 from illumination_lab.core.scene import with_setting
 from illumination_lab.renderers import mitsuba as mitsuba_path
 from illumination_lab.renderers.registry import MITSUBA_INSTALL, RENDERERS, mitsuba_missing
@@ -45,8 +47,15 @@ def scenes():
     yield replace(phong, camera=replace(phong.camera, type="ORTHO", ortho_scale=9.0))
     yield presets.PRESETS["blinn-vs-phong"].scene(SIZE)
     yield from (with_setting(phong, "*", "specular", model) for model in ("phong-normalized", "blinn-phong-normalized"))
+    yield from (with_setting(phong, "*", "specular", model) for model in SPECULAR)
+    yield with_setting(with_setting(phong, "*", "specular", "toon-glossy"), "*", "glossy_toon_smooth", 0.05)
+    matte = with_setting(phong, "*", "ks", 0.0)  # the diffuse term alone, so that its own bound shows
+    yield from (with_setting(matte, "*", "diffuse", model) for model in DIFFUSE)
+    yield with_setting(with_setting(matte, "*", "diffuse", "toon-diffuse"), "*", "diffuse_toon_smooth", 0.15)
 
 
+SPECULAR = ("beckmann", "ggx", "ward", "ward-1992")  # at their defaults; the toons with a ramp (their bound)
+DIFFUSE = ("oren-nayar", "oren-nayar-cycles")
 NAMES = [
     "diffuse-kd",
     "phong-n",
@@ -62,19 +71,42 @@ NAMES = [
     "blinn-vs-phong",
     "phong-normalized",
     "blinn-normalized",
+    *SPECULAR,
+    "toon-glossy",
+    *DIFFUSE,
+    "toon-diffuse",
 ]
 
 
-def specular_rate(model: str, n: float, h: float) -> float:
-    """The specular lobe's peak times its rate of change with the directions, in EPS (conventions.md): (R.V)^n
-    4n; (N.H)^n n (1 + 2 / h), h the least |L + V| lit and seen (H = (L + V) / |L + V| moves by 2 EPS / h);
-    the normalised lobes' factor (n + 2) / 2 or (n + 8) / 8, and their N.L: + 2."""
-    return {
-        "phong": 4.0 * n,
-        "blinn-phong": n * (1.0 + 2.0 / h),
-        "phong-normalized": (n + 2.0) / 2.0 * (4.0 * n + 2.0),
-        "blinn-phong-normalized": (n + 8.0) / 8.0 * (n * (1.0 + 2.0 / h) + 2.0),
-    }[model]
+# The specular lobe's peak times its rate of change with the directions, in EPS (conventions.md): (R.V)^n 4n;
+# (N.H)^n n (1 + 2 / h), h the least |L + V| lit and seen (H = (L + V) / |L + V| moves by 2 EPS / h); the
+# normalised lobes' factor (n + 2) / 2 or (n + 8) / 8, and their N.L: + 2. Other models: `interval_error`.
+RATES = {
+    "phong": lambda n, h: 4.0 * n,
+    "blinn-phong": lambda n, h: n * (1.0 + 2.0 / h),
+    "phong-normalized": lambda n, h: (n + 2.0) / 2.0 * (4.0 * n + 2.0),
+    "blinn-phong-normalized": lambda n, h: (n + 8.0) / 8.0 * (n * (1.0 + 2.0 / h) + 2.0),
+}
+
+
+def interval_error(desc, light, m, term: str, pixels) -> np.ndarray:
+    """How far `m`'s term (its colour included) may move at each of `pixels` (a mask of the image) when N, L
+    and V each move by up to EPS per component: half the width of the model's numpy on intervals
+    (core/interval.py, which adds its own float32 rounding too), for the models without a closed-form rate
+    (conventions.md). 0 where N.L or N.V lies below 0 however they move: the term is 0 there in both."""
+    g = reference.geometry(desc)
+    P, N = g["P"][pixels], g["N"][pixels]
+    L, _ = illumination.light_vector(light, P)
+    V = view_vectors(desc.camera, P)[0]
+    NLV = [Interval.around(np.asarray(x, float), absolute=EPS) for x in (N, L, V)]
+    cosines = Directions(*NLV)
+    on = (cosines.NL.hi[:, 0] > 0.0) & (cosines.NV.hi[:, 0] > 0.0)
+    d = Directions(*(x[on] for x in NLV))
+    colour = energy.term_colours(m)[term]
+    value = reflection.MODELS[getattr(m, term)].numpy(d, np.asarray(colour, float), m.params)
+    error = np.zeros(len(P))
+    error[on] = np.max(value.hi - value.lo, axis=-1) / 2.0
+    return error
 
 
 def least_half_sum(desc, light) -> float:
@@ -86,20 +118,31 @@ def least_half_sum(desc, light) -> float:
     return float(np.linalg.norm(L + view_vectors(desc.camera, P)[0], axis=-1)[lit].min(initial=2.0))
 
 
-def bound(desc, ref) -> float:
-    """docs/conventions.md, "Mitsuba direct": per light, each term's colour times its rate of change with
-    the directions (N.L: 2, the specular lobe's `specular_rate`, Warn's (-L.D)^p: p, f_at: 2, each times
-    EPS); fog's ramp moved by the depth's error; normalising by the peak doubles the error over the peak."""
-    total = 2.0**-20  # the sums and products of the pixel's value, at most 16 roundings of values <= 4
+def term_error(desc, light, m, term: str, extra: float, h: float, pixels):
+    """A term's error per unit light at `pixels`: its colour times its rate and `extra`, times EPS, for
+    Lambert and the Phong family; `interval_error` and the colour times `extra` for the rest."""
+    colour, model = (m.kd * max(*m.Od, *m.Od2), m.ks * max(m.Os))[term == "specular"], getattr(m, term)
+    if model == "lambert":
+        return colour * (2.0 + extra) * EPS
+    if model in RATES:
+        return colour * (RATES[model](m.params["n"], h) + extra) * EPS
+    return interval_error(desc, light, m, term, pixels) + colour * extra * EPS
+
+
+def bound(desc, ref) -> np.ndarray:
+    """docs/conventions.md, "Mitsuba direct", per pixel: per light, each term's colour times its rate of
+    change with the directions (N.L: 2, the specular lobe's RATES or `interval_error`, Warn's (-L.D)^p: p,
+    f_at: 2, each times EPS); fog's ramp moved by the depth's error; normalising by the peak doubles the
+    error over the peak."""
+    index = reference.geometry(desc)["index"]
+    total = np.full(index.shape, 2.0**-20)  # the pixel's sums and products, at most 16 roundings of values <= 4
     for light in desc.lights:
         extra = 2.0 * desc.options.attenuation + (light.spot_exponent if light.type == "spot" else 0.0)
         h = least_half_sum(desc, light)
-        terms = max(
-            m.kd * max(*m.Od, *m.Od2) * (2.0 + extra)
-            + m.ks * max(m.Os) * (specular_rate(m.specular, m.params.get("n", 0.0), h) + extra)
-            for m in desc.materials.values()
-        )
-        total += max(light.color) * terms * EPS
+        for k, ob in enumerate(desc.objects):
+            m, pixels = desc.materials[ob.material], index == k
+            terms = (term_error(desc, light, m, term, extra, h, pixels) for term in reflection.TERMS)
+            total[pixels] += max(light.color) * sum(terms)
     if desc.fog.enabled:
         total += EPS / max(desc.fog.z_b - desc.fog.z_a, 1e-6)
     return 2.0 * total / float(ref[..., :3].max()) if desc.options.saturation == "normalize" else total
@@ -110,7 +153,8 @@ def agreement(image, desc):
     ref = reference.render(desc)
     a, b = image[..., 3] > 0, ref[..., 3] > 0
     assert (a & b).sum() > 0.2 * a.size, "the scene shows too little to compare"
-    return float(np.abs(image[a & b, :3] - ref[a & b, :3]).max()) / bound(desc, ref), int((a != b).sum())
+    error = np.abs(image[a & b, :3] - ref[a & b, :3]).max(axis=-1)
+    return float(np.max(error / bound(desc, ref)[a & b])), int((a != b).sum())
 
 
 @installed
