@@ -242,3 +242,18 @@ def test_sample_weight_is_eval_over_pdf_and_its_mean_the_albedo(mi, name, params
     mean, spread = weight.mean(), weight.std() / math.sqrt(SAMPLES)
     allowed = STANDARD_ERRORS * spread + error + 1e-6
     assert abs(mean - albedo) <= allowed, (mean, albedo, spread, error)
+
+
+@pytest.mark.parametrize("name", sorted({name for name, _, _ in EVAL_CASES}))
+def test_flags_say_the_bounce_kind_of_the_term(mi, name):
+    """A diffuse term's BSDF is DiffuseReflection, a specular one's GlossyReflection (a path tracer reads
+    which kind of bounce a ray left), in its flags and in each sample's sampled_type."""
+    import drjit as dr
+
+    model, _ = full(name, {})
+    b = bsdf(mi, name, {})
+    kind = mi.BSDFFlags.DiffuseReflection if model.term == "diffuse" else mi.BSDFFlags.GlossyReflection
+    other = mi.BSDFFlags.GlossyReflection if model.term == "diffuse" else mi.BSDFFlags.DiffuseReflection
+    assert mi.has_flag(b.flags(), kind) and not mi.has_flag(b.flags(), other)
+    bs, _ = b.sample(mi.BSDFContext(), interaction(mi, [view(30.0)]), mi.Float(0.5), mi.Point2f(0.3, 0.6))
+    assert dr.all(bs.sampled_type == mi.UInt32(+kind))
