@@ -74,7 +74,7 @@ def _oren_nayar_cycles_weight(params, theta):
 # The largest sample weight, f cos / pdf, of each model's sampling (docs/mitsuba.md, "Sampling"), for the
 # view at theta radians; its ratio's bound, derived from the lobe and the density in the model file
 WEIGHT = {
-    "phong": lambda p, t: 2.0 / (p["n"] + 1.0) if p["n"] > 0.0 else 1.0 / math.cos(math.radians(89.99)),
+    "phong": lambda p, t: 2.0 / (p["n"] + 1.0),  # at n = 0 too: uniform over the lit side
     "blinn-phong": lambda p, t: 8.0 / (p["n"] + 1.0),  # 8 V.H / (n + 1)
     "phong-normalized": lambda p, t: (p["n"] + 2.0) / (p["n"] + 1.0),  # (n + 2) / (n + 1) N.L
     "blinn-phong-normalized": lambda p, t: (p["n"] + 8.0) / (p["n"] + 1.0),  # (n + 8) / (n + 1) N.L V.H
@@ -240,7 +240,7 @@ def test_sample_weight_is_eval_over_pdf_and_its_mean_the_albedo(mi, name, params
     assert weight.max() <= WEIGHT[name](p, math.radians(theta)) * (1.0 + weight_rounding(name, p)), weight.max()
     albedo, error = energy.albedo_and_error(model, p, math.radians(theta))
     mean, spread = weight.mean(), weight.std() / math.sqrt(SAMPLES)
-    allowed = STANDARD_ERRORS * spread + error + 1e-6
+    allowed = STANDARD_ERRORS * spread + error + 2.0**-20 * abs(mean)
     assert abs(mean - albedo) <= allowed, (mean, albedo, spread, error)
 
 

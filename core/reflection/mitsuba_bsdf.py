@@ -44,12 +44,18 @@ class Directions:
 class Sampling:
     """A lobe's importance sampling over Dr.Jit arrays: `sample(wi, u, params)` draws (wo, valid) for the
     viewer wi from u uniform in [0, 1)^2 (valid False: the draw failed, weight 0); `pdf(d, params)` is the
-    density of the valid draws in solid angle at Directions d. `cosine(params)`: the share of draws taken
-    cosine-weighted instead, where the lobe's own leave part of the lit hemisphere unreached."""
+    density of the valid draws in solid angle at Directions d. Each lobe's own reaches every direction where
+    the lobe is not 0, with a weight bounded for each view (docs/mitsuba.md, "Sampling"): no mixture."""
 
     sample: Callable
     pdf: Callable
-    cosine: Callable[[dict], float] = lambda params: 0.0
+
+
+def normal(wi):
+    """N = +z, one per direction of wi."""
+    import mitsuba as mi
+
+    return mi.Vector3f(0.0, 0.0, 1.0) + 0.0 * wi
 
 
 def cosine_sample(wi, u, params):
@@ -62,7 +68,7 @@ def cosine_pdf(d, params):
     return d.dr.maximum(d.NL, 0.0) * d.dr.inv_pi
 
 
-COSINE = Sampling(cosine_sample, cosine_pdf, lambda params: 1.0)  # Lambert's shape: N.L / pi
+COSINE = Sampling(cosine_sample, cosine_pdf)  # Lambert's shape: N.L / pi
 
 
 def power_cosine(axis, u, n: float):
@@ -129,7 +135,6 @@ def _bsdf_class(mi):
             super().__init__(props)
             self.colour, self.lobe, self.sampling = mi.Color3f(props["colour"]), lobe, sampling
             self.params = {key: props[key] for key in props if key != "colour"}
-            self.share = float(sampling.cosine(self.params))  # of cosine-weighted draws
             kind = mi.BSDFFlags.DiffuseReflection if term == "diffuse" else mi.BSDFFlags.GlossyReflection
             self.kind = mi.UInt32(+kind)
             self.m_flags = kind | mi.BSDFFlags.FrontSide
@@ -142,21 +147,10 @@ def _bsdf_class(mi):
 
         def pdf(self, ctx, si, wo, active=True):
             d = Directions(dr, mi, si.wi, wo)
-            share = self.share
-            density = share * cosine_pdf(d, self.params) if share > 0.0 else 0.0
-            if share < 1.0:
-                density += (1.0 - share) * self.sampling.pdf(d, self.params)
-            return dr.select(active & (d.NV > 0.0) & (d.NL > 0.0), density, 0.0)
+            return dr.select(active & (d.NV > 0.0) & (d.NL > 0.0), self.sampling.pdf(d, self.params), 0.0)
 
         def sample(self, ctx, si, sample1, sample2, active=True):
-            if self.share >= 1.0:
-                wo, valid = cosine_sample(si.wi, sample2, self.params)
-            else:
-                wo, valid = self.sampling.sample(si.wi, sample2, self.params)
-                if self.share > 0.0:
-                    cosine = sample1 < self.share
-                    wo = dr.select(cosine, mi.warp.square_to_cosine_hemisphere(sample2), wo)
-                    valid = cosine | valid
+            wo, valid = self.sampling.sample(si.wi, sample2, self.params)
             bs = mi.BSDFSample3f()
             bs.wo = wo
             bs.pdf = dr.select(valid, self.pdf(ctx, si, wo, active), 0.0)

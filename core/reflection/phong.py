@@ -10,7 +10,7 @@ is higher: that difference is what the comparison shows.
 import numpy as np
 
 from .base import EXPONENT, Counterpart, ReflectionModel, Showcase, SphereRow
-from .mitsuba_bsdf import Sampling, plugin, power_cosine, power_cosine_pdf
+from .mitsuba_bsdf import Sampling, normal, plugin, power_cosine, power_cosine_pdf
 from .translate import beckmann_roughness, blinn_exponent, phong_width
 
 
@@ -23,22 +23,24 @@ def lobe(d, colour, params):
     return colour * (d.power(d.RV, params["n"]) * d.lit)
 
 
-def draw(wi, u, params):
-    """wo about the viewer's mirror direction R_V with density (n + 1) / (2 pi) (R_V.L)^n, R_V.L being R.V."""
+def axis(wi, n: float):
+    """The viewer's mirror direction R_V, R_V.L being R.V; at n = 0, where the lobe is 1 on the whole lit
+    side (half of it beyond 90 degrees from R_V), N: cos^0 about N is the lit hemisphere, uniform."""
     import mitsuba as mi
 
-    return power_cosine(mi.reflect(wi), u, params["n"]), True
+    return mi.reflect(wi) if n > 0.0 else normal(wi)
+
+
+def draw(wi, u, params):
+    """wo with density (n + 1) / (2 pi) (R_V.L)^n about axis(): weight 2 / (n + 1), at n = 0 too."""
+    return power_cosine(axis(wi, params["n"]), u, params["n"]), True
 
 
 def density(d, params):
-    import mitsuba as mi
-
-    return power_cosine_pdf(d.dr, d.dr.dot(d.wo, mi.reflect(d.wi)), params["n"])
+    return power_cosine_pdf(d.dr, d.dr.dot(d.wo, axis(d.wi, params["n"])), params["n"])
 
 
-# (R.V)^n itself: weight 2 / (n + 1). At n = 0 the lobe is 1 on the whole lit side, half of it beyond 90
-# degrees from R that cos^0 about R never reaches: drawn cosine-weighted there.
-SAMPLING = Sampling(draw, density, lambda params: 1.0 if params["n"] == 0.0 else 0.0)
+SAMPLING = Sampling(draw, density)
 
 
 def mitsuba(params, colour):

@@ -31,7 +31,7 @@ def lobe(d, colour, params):
 
 def mitsuba(params, colour):
     """This lobe exactly, as a Mitsuba BSDF written in Python, drawn as Phong's (R.V)^n: weight
-    (n + 2) / (n + 1) N.L; at n = 0, Lambert's, cosine-weighted: weight 1."""
+    (n + 2) / (n + 1) N.L."""
     return plugin("phong_normalized", lobe, colour, params, SAMPLING, "specular")
 
 

@@ -25,7 +25,7 @@ import numpy as np
 from ..fold import is_constant
 from ..parameters import Param
 from .base import Counterpart, Edges, ReflectionModel, Showcase, SphereRow, Width
-from .mitsuba_bsdf import Sampling, plugin
+from .mitsuba_bsdf import Sampling, normal, plugin
 from .mitsuba_bsdf import cone as cone_draw
 from .oren_nayar_cycles import select
 
@@ -143,12 +143,6 @@ def diffuse_lobe(d, colour, params):
 def glossy_lobe(d, colour, params):
     value = toon_dr(d.dr, d.RV, params["glossy_toon_size"], params["glossy_toon_smooth"])
     return colour * (value * (d.lit * d.seen))
-
-
-def normal(wi):
-    import mitsuba as mi
-
-    return mi.Vector3f(0.0, 0.0, 1.0) + 0.0 * wi
 
 
 def mirror(wi):
