@@ -11,6 +11,7 @@ import subprocess
 import sys
 from dataclasses import replace
 from pathlib import Path
+from unittest import mock
 
 import numpy as np
 import pytest
@@ -18,6 +19,7 @@ import pytest
 from illumination_lab.core import energy, illumination, presets, reference, reflection
 from illumination_lab.core.camera import view_vectors
 from illumination_lab.core.interval import Interval
+from illumination_lab.core.reflection import principled_tables
 from illumination_lab.core.reflection.directions import Directions
 from illumination_lab.core.scene import with_setting
 from illumination_lab.renderers import mitsuba as mitsuba_path
@@ -52,6 +54,7 @@ def scenes():
     matte = with_setting(phong, "*", "ks", 0.0)  # the diffuse term alone, so that its own bound shows
     yield from (with_setting(matte, "*", "diffuse", model) for model in DIFFUSE)
     yield with_setting(with_setting(matte, "*", "diffuse", "toon-diffuse"), "*", "diffuse_toon_smooth", 0.15)
+    yield from (presets.PRESETS[name].scene(SIZE) for name in ("principled", "principled-ggx"))
 
 
 SPECULAR = ("beckmann", "ggx", "ward", "ward-1992")  # at their defaults; the toons with a ramp (their bound)
@@ -75,6 +78,8 @@ NAMES = [
     "toon-glossy",
     *DIFFUSE,
     "toon-diffuse",
+    "principled",
+    "principled-ggx",
 ]
 
 
@@ -103,7 +108,9 @@ def interval_error(desc, light, m, term: str, pixels) -> np.ndarray:
     on = (cosines.NL.hi[:, 0] > 0.0) & (cosines.NV.hi[:, 0] > 0.0)
     d = Directions(*(x[on] for x in NLV))
     colour = energy.term_colours(m)[term]
-    value = reflection.MODELS[getattr(m, term)].numpy(d, np.asarray(colour, float), m.params)
+    # the Principled tables are the same numbers in both: read exactly, not widened as Cycles' own may lie
+    with mock.patch.dict(principled_tables.DEVIATION, dict.fromkeys(principled_tables.DEVIATION, 0.0)):
+        value = reflection.MODELS[getattr(m, term)].numpy(d, np.asarray(colour, float), m.params)
     error = np.zeros(len(P))
     error[on] = np.max(value.hi - value.lo, axis=-1) / 2.0
     return error

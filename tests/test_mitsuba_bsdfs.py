@@ -7,13 +7,15 @@ Skipped where Mitsuba is not installed (an optional extra): `make test-mitsuba` 
 """
 
 import math
+from unittest import mock
 
 import numpy as np
 import pytest
 
 from illumination_lab.core import energy, reflection
 from illumination_lab.core.interval import ROUNDING, TINY, Interval
-from illumination_lab.core.reflection import oren_nayar, oren_nayar_cycles
+from illumination_lab.core.reflection import oren_nayar, oren_nayar_cycles, principled
+from illumination_lab.core.reflection import principled_tables as tables
 from illumination_lab.core.reflection.directions import Directions
 from illumination_lab.renderers import mitsuba as mitsuba_path
 from illumination_lab.renderers.registry import mitsuba_missing
@@ -55,12 +57,28 @@ CASES = [
     ("toon-diffuse", {"diffuse_toon_size": 0.2, "diffuse_toon_smooth": 0.1}, 70.0),
     ("toon-glossy", {"glossy_toon_size": 0.2, "glossy_toon_smooth": 0.0}, 45.0),
     ("toon-glossy", {"glossy_toon_size": 0.5, "glossy_toon_smooth": 0.3}, 75.0),
+    ("principled", {"metallic": 0.0, "roughness": 0.4}, 30.0),
+    ("principled", {"metallic": 0.5, "roughness": 0.6, "specular_tint": 0.5, "diffuse_roughness": 0.5}, 70.0),
+    ("principled-ggx", {"metallic": 1.0, "roughness": 0.3}, 45.0),
+    ("principled-ggx", {"metallic": 0.0, "roughness": 0.7, "eta": 2.0}, 85.0),
 ]
 IDS = [f"{name}-{'-'.join(f'{v:g}' for v in params.values())}-{theta:g}" for name, params, theta in CASES]
 EVAL_CASES = [("lambert", {}, 0.0), *CASES]
 SIGNIFICANCE = 0.01  # of the chi-square tests together (Sidak's correction over their number)
 STANDARD_ERRORS = 5.0  # the albedo's allowance: a correct sampler fails it with probability 6e-7 per case
 SAMPLES = 2**18
+
+
+def _principled_weight(params, theta):
+    """Over the mixture's share p of GGX's draws, the glossy closures' weights (m' and w, their Fresnel <= 1,
+    G / G1(V) <= 1, each multiscatter gain 1 + F_ms (1 - E) / E <= 1 / E, F_ms <= 1) over p, and the
+    diffuse layer's (its share <= 1, Oren-Nayar's bound) over 1 - p."""
+    m = params["metallic"] * (params["metallic"] > principled.WEIGHT_CUTOFF)
+    p, layer = principled.glossy_share(params), principled._ior_inputs(params)[0] > 0.0
+    gain = 1.0 / float(tables.energy(params["roughness"], math.cos(theta))) if params["multiscatter"] else 1.0
+    glossy = (m + (1.0 - m) * layer) * gain / p if p > 0.0 else 0.0
+    diffuse = (1.0 - m) * _oren_nayar_cycles_weight(params, theta) / (1.0 - p) if p < 1.0 else 0.0
+    return glossy + diffuse
 
 
 def _oren_nayar_cycles_weight(params, theta):
@@ -86,6 +104,8 @@ WEIGHT = {
     "oren-nayar-cycles": _oren_nayar_cycles_weight,
     "toon-diffuse": lambda p, t: 1.0,  # the band, over its cone's uniform density
     "toon-glossy": lambda p, t: 1.0,
+    "principled": lambda p, t: _principled_weight(p | {"multiscatter": True}, t),
+    "principled-ggx": lambda p, t: _principled_weight(p | {"multiscatter": False}, t),
 }
 
 
@@ -93,7 +113,7 @@ def weight_rounding(name, p) -> float:
     """The weight's float32 error, relative: 16 roundings, and where eval and pdf each compute a Gaussian or
     GGX distribution of width alpha (Mitsuba's form in the pdf, the model's in eval), its 1 - cos^2 theta_m
     cancels to u absolute, u / alpha^2 relative in D, 4 u / alpha^2 over both and D's square."""
-    alpha = p["roughness"] ** 2 if name in ("ggx", "beckmann") else p.get("ward_alpha")
+    alpha = p["roughness"] ** 2 if "roughness" in p else p.get("ward_alpha")
     return 2.0**-20 + (4.0 * 2.0**-24 / alpha**2 if alpha else 0.0)
 
 
@@ -129,6 +149,12 @@ def unit32(v):
     """Unit vectors in float32 (as Mitsuba holds them) and their float64 values."""
     v = np.asarray(v, float)
     return (v / np.linalg.norm(v, axis=-1, keepdims=True)).astype(np.float32).astype(float)
+
+
+def exact_tables():
+    """The Principled tables read as they are: both sides read the same numbers (on intervals they are
+    otherwise widened by how far Cycles' own may lie, principled_tables.DEVIATION)."""
+    return mock.patch.dict(tables.DEVIATION, dict.fromkeys(tables.DEVIATION, 0.0))
 
 
 def grid_pairs(mi, name, params):
@@ -180,7 +206,8 @@ def test_eval_is_the_models_numpy_within_float32(mi, name, params, theta):
     value = math.pi * evaluate(mi, name, params, wi, wo)
     N = np.broadcast_to([0.0, 0.0, 1.0], wi.shape)
     d = Directions(Interval.of(N), Interval.of(wo), Interval.of(wi))
-    exact = model.numpy(d, np.asarray(COLOUR), p)
+    with exact_tables():
+        exact = model.numpy(d, np.asarray(COLOUR), p)
     slack = 2.0 * ROUNDING * np.abs(value) + TINY
     lo, hi = exact.lo - slack, exact.hi + slack
     reference = model.numpy(Directions(N, wo, wi), np.asarray(COLOUR), p)

@@ -34,9 +34,13 @@ import numpy as np
 from ..fold import ONE, ZERO
 from ..parameters import Param
 from .base import Counterpart, ReflectionModel, Showcase, SphereRow
+from .ggx import SAMPLING as VISIBLE_NORMALS
 from .ggx import distribution, distribution_nodes, smith_lambda, smith_lambda_nodes
+from .ggx import lobe as ggx_lobe
 from .microfacet import ROUGHNESS, cook_torrance, cook_torrance_nodes
+from .mitsuba_bsdf import Sampling, cosine_pdf, cosine_sample, plugin
 from .oren_nayar_cycles import ROUGHNESS as DIFFUSE_ROUGHNESS
+from .oren_nayar_cycles import lobe as diffuse_lobe
 from .oren_nayar_cycles import nodes as diffuse_nodes
 from .oren_nayar_cycles import numpy as diffuse_numpy
 from .principled_tables import (
@@ -46,6 +50,8 @@ from .principled_tables import (
     energy_average,
     energy_average_nodes,
     energy_nodes,
+    hats,
+    tables,
 )
 from .translate import beckmann_width
 
@@ -141,6 +147,109 @@ def numpy(d, colour, params):
 
 def numpy_ggx(d, colour, params):
     return evaluate(d, colour, params, multiscatter=False)
+
+
+# -- the same over Dr.Jit directions (mitsuba_bsdf.py), and its sampling ---------------------------------
+
+
+def _along_mu(dr, row, mu):
+    """A table row in mu read as Cycles reads it: the same hats as principled_tables.hats, one per node."""
+    t = dr.clip(mu, 0.0, 1.0) * float(len(row) - 1)
+    return sum(float(v) * dr.maximum(1.0 - dr.abs(t - float(i)), 0.0) for i, v in enumerate(row))
+
+
+def _row(name: str, rough: float, z: float | None = None) -> np.ndarray:
+    """Table `name` read at this material's r (and z) along its innermost axes: its row along mu."""
+    values = tables()[name]
+    row = values @ hats(rough, values.shape[-1])
+    return row if z is None else hats(z, row.shape[0]) @ row
+
+
+def _fresnel_dielectric_dr(dr, c, eta: float):
+    t = dr.sqrt(dr.maximum(eta * eta - (1.0 - c * c), 0.0)) / eta
+    rs = (c - eta * t) / (c + eta * t)
+    rp = (t - eta * c) / (eta * c + t)
+    return 0.5 * (rs * rs + rp * rp)
+
+
+def evaluate_dr(d, colour, params, multiscatter: bool):
+    """evaluate() over Dr.Jit directions: the material's parameters are floats, so the tables' axes in r and
+    z are read here in float64 (principled_tables' own contraction), N.V's per direction."""
+    dr = d.dr
+    base = dr.maximum(colour, 0.0)
+    c = dr.minimum(base, 1.0)
+    r = min(max(params["roughness"], 0.0), 1.0)
+    m = min(max(params["metallic"], 0.0), 1.0)
+    m = m * (m > WEIGHT_CUTOFF)
+    w = 1.0 - m
+    tint = max(params["specular_tint"], 0.0)
+    lobe = ggx_lobe(d, 1.0, {"roughness": r, "f0": 1.0})
+    rough = float(np.sqrt(np.sqrt((r * r) ** 2)))
+    mu = d.NV
+    s = dr.clip(1.0 - d.VH, 0.0, 1.0)
+    s5 = (s * s) * (s * s) * s
+    b = (c + (1.0 - c) * F5) * (B_SCALE * (1.0 - min(tint, 1.0)))
+    F82 = dr.clip(c + (1.0 - c) * s5 - b * (d.VH * (s5 * s)), 0.0, 1.0)
+    f0, eta, F0 = (float(x) for x in _ior_inputs(params))
+    f0t = min(max(f0 * tint, 0.0), 1.0)
+    F_d = f0t + (1.0 - f0t) * dr.clip((_fresnel_dielectric_dr(dr, d.VH, eta) - F0) / (1.0 - F0), 0.0, 1.0)
+    metal_gain = dielectric_gain = darkening = 1.0
+    if multiscatter:
+        E = _along_mu(dr, _row("E", rough), mu)
+        E_avg = float(energy_average(rough))
+        metal_gain = _gain(c + (1.0 - c) / 21.0 - b / 126.0, E, E_avg)
+        s_avg = min(max(((eta - 1.0) / (FIT[0] + FIT[1] * eta) - F0) / (1.0 - F0), 0.0), 1.0)
+        dielectric_gain = _gain(f0t + (1.0 - f0t) * s_avg, E, E_avg)
+        darkening = dielectric_gain * E
+    z = float(np.sqrt((eta - 1.0) / (eta + 1.0)))
+    albedo = darkening * (f0t + (1.0 - f0t) * _along_mu(dr, _row("S", rough, z), mu))
+    layered = dr.clip(1.0 - albedo, 0.0, 1.0) if f0 > 0.0 else 1.0
+    dielectric = dielectric_gain * F_d if f0 > 0.0 else 0.0
+    diffuse = diffuse_lobe(d, base, {"diffuse_roughness": params["diffuse_roughness"]})
+    return m * metal_gain * F82 * lobe + w * (dielectric * lobe + layered * diffuse)
+
+
+def glossy_share(params) -> float:
+    """The share of draws from GGX's visible normals, the rest cosine-weighted for the diffuse layer: the
+    metal's m', and half the rest where a dielectric layer lies over the diffuse one."""
+    m = min(max(params["metallic"], 0.0), 1.0)
+    m = m * (m > WEIGHT_CUTOFF)
+    return m + (1.0 - m) * (0.5 if _ior_inputs(params)[0] > 0.0 else 0.0)
+
+
+def draw(wi, u, params):
+    """u.x picks the lobe (then rescaled to [0, 1) for it): the mixture of glossy_share."""
+    import drjit as dr
+    import mitsuba as mi
+
+    p = glossy_share(params)
+    if p >= 1.0 or p <= 0.0:
+        return (VISIBLE_NORMALS.sample if p >= 1.0 else cosine_sample)(wi, u, params)
+    glossy = u.x < p
+    wo, valid = VISIBLE_NORMALS.sample(wi, mi.Point2f(u.x / p, u.y), params)
+    diffuse, _ = cosine_sample(wi, mi.Point2f((u.x - p) / (1.0 - p), u.y), params)
+    return dr.select(glossy, wo, diffuse), dr.select(glossy, valid, True)
+
+
+def density(d, params):
+    p = glossy_share(params)
+    glossy = VISIBLE_NORMALS.pdf(d, params) if p > 0.0 else 0.0
+    return p * glossy + (1.0 - p) * cosine_pdf(d, params)
+
+
+# A mixture: the diffuse layer lies where the glossy lobe's draws, for a small roughness, nearly never go
+SAMPLING = Sampling(draw, density)
+
+
+def mitsuba_of(name: str, multiscatter: bool):
+    def lobe(d, colour, params):
+        return evaluate_dr(d, colour, params, multiscatter)
+
+    def mitsuba(params, colour):
+        """This BSDF exactly, its tables read as numpy's, as a Mitsuba BSDF written in Python."""
+        return plugin(name, lobe, colour, params, SAMPLING, "specular")
+
+    return mitsuba
 
 
 # -- the same as nodes (nodes/graph.py's builder; constants fold) -----------------------------------------
@@ -304,7 +413,7 @@ def preset(name: str, model: str, title: str) -> SphereRow:
     )
 
 
-def model(name, title, lobe, numpy_fn, nodes_fn, distribution, header, shows) -> ReflectionModel:
+def model(name, title, lobe, numpy_fn, nodes_fn, distribution, header, shows, multiscatter) -> ReflectionModel:
     """One of this file's two models: the same parameters, showcase and layering, one distribution each."""
     return ReflectionModel(
         name=name,
@@ -315,6 +424,7 @@ def model(name, title, lobe, numpy_fn, nodes_fn, distribution, header, shows) ->
         params=PARAMS,
         numpy=numpy_fn,
         nodes=nodes_fn,
+        mitsuba=mitsuba_of(f"cycles_{name.replace('-', '_')}", multiscatter),  # not Mitsuba's own `principled`
         counterpart=counterpart(distribution),
         # The converter's closed form (core/convert.py reads it here): Walter et al. 2007's alpha = sqrt(2 /
         # (n' + 2)), Blender's r = sqrt(alpha), Beckmann's map, not ggx.py's half-maximum match; off the ladder
@@ -333,6 +443,7 @@ MODEL = model(
     "MULTI_GGX",
     "Principled",
     "Principled BSDF, Multiscatter GGX",
+    multiscatter=True,
 )
 MODEL_GGX = model(
     "principled-ggx",
@@ -343,6 +454,7 @@ MODEL_GGX = model(
     "GGX",
     "Principled GGX",
     "Principled BSDF, GGX",
+    multiscatter=False,
 )
 
 MODELS = (MODEL, MODEL_GGX)  # this file's two models, one per distribution
