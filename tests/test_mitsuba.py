@@ -1,5 +1,5 @@
 """Mitsuba 3 beside the numpy reference (renderers/mitsuba.py, docs/mitsuba.md): `mitsuba-direct`, the local
-terms from Mitsuba's camera, shapes, lights and BSDFs (Lambert its `diffuse`, the slides' Phong a BSDF in
+terms from Mitsuba's camera, shapes, lights and BSDFs (Lambert its `diffuse`, every other model a BSDF in
 Python), agrees with the reference within the float32 bound of docs/conventions.md ("Mitsuba direct").
 
 Skipped where Mitsuba is not installed (an optional extra): `make test-mitsuba` installs it and runs these.

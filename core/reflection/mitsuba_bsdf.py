@@ -5,7 +5,7 @@ turns both into a BSDF whose eval f cos is the lobe / pi, so that I_L pi f (N.L)
 imported only when a plugin is asked for, by a caller that has set its variant.
 
 The helpers below draw the shapes the lobes share: cos^n about an axis (Phong about the mirror direction,
-Blinn's H about N), a half vector reflected into wo, the uniform cone (Toon), and the cosine (Lambert).
+Blinn's H about N), a half vector reflected into wo, the uniform cone (Toon), and the cosine (Oren-Nayar).
 """
 
 from __future__ import annotations
@@ -44,8 +44,9 @@ class Directions:
 class Sampling:
     """A lobe's importance sampling over Dr.Jit arrays: `sample(wi, u, params)` draws (wo, valid) for the
     viewer wi from u uniform in [0, 1)^2 (valid False: the draw failed, weight 0); `pdf(d, params)` is the
-    density of the valid draws in solid angle at Directions d. Each lobe's own reaches every direction where
-    the lobe is not 0, with a weight bounded for each view (docs/mitsuba.md, "Sampling"): no mixture."""
+    density of the valid draws in solid angle at Directions d. A single lobe's own reaches every direction
+    where it is not 0, with a weight bounded for each view; Principled's two layers mix two (docs/mitsuba.md,
+    "Sampling")."""
 
     sample: Callable
     pdf: Callable
