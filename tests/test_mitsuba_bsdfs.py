@@ -216,7 +216,7 @@ def test_eval_is_the_models_numpy_within_float32(mi, name, params, theta):
         worst,
         wi[np.argmax(np.any(value > hi, -1) | np.any(value < lo, -1))],
     )
-    assert np.ptp(reference) > 0.0 or name == "lambert"
+    assert np.ptp(reference) > 0.0  # the grid shows the lobe, not a constant
 
 
 def chi2_test(mi, name, params, theta):
