@@ -10,7 +10,7 @@ is higher: that difference is what the comparison shows.
 import numpy as np
 
 from .base import EXPONENT, Counterpart, ReflectionModel, Showcase, SphereRow
-from .mitsuba_bsdf import plugin
+from .mitsuba_bsdf import Sampling, normal, plugin, power_cosine, power_cosine_pdf
 from .translate import beckmann_roughness, blinn_exponent, phong_width
 
 
@@ -18,14 +18,34 @@ def numpy(d, colour, params):
     return colour * np.power(d.RV, params["n"]) * d.lit
 
 
-def lobe(d, params):
-    """(R.V)^n on the lit side, over Dr.Jit directions (mitsuba_bsdf.py)."""
-    return d.power(d.RV, params["n"]) * d.lit
+def lobe(d, colour, params):
+    """numpy's over Dr.Jit directions (mitsuba_bsdf.py)."""
+    return colour * (d.power(d.RV, params["n"]) * d.lit)
+
+
+def axis(wi, n: float):
+    """The viewer's mirror direction R_V, R_V.L being R.V; at n = 0, where the lobe is 1 on the whole lit
+    side (half of it beyond 90 degrees from R_V), N: cos^0 about N is the lit hemisphere, uniform."""
+    import mitsuba as mi
+
+    return mi.reflect(wi) if n > 0.0 else normal(wi)
+
+
+def draw(wi, u, params):
+    """wo with density (n + 1) / (2 pi) (R_V.L)^n about axis(): weight 2 / (n + 1), at n = 0 too."""
+    return power_cosine(axis(wi, params["n"]), u, params["n"]), True
+
+
+def density(d, params):
+    return power_cosine_pdf(d.dr, d.dr.dot(d.wo, axis(d.wi, params["n"])), params["n"])
+
+
+SAMPLING = Sampling(draw, density)
 
 
 def mitsuba(params, colour):
     """The slides' lobe exactly, as a Mitsuba BSDF written in Python."""
-    return plugin("slides_phong", lobe, colour, params)
+    return plugin("slides_phong", lobe, colour, params, SAMPLING, "specular")
 
 
 def nodes(g, d, colour, params):
