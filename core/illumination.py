@@ -27,6 +27,9 @@ from .scene import Fog, Light, Material, Options
 from .vectors import array, dot, length, normalize
 
 FOG_EPS = 1.0e-6  # smallest fog ramp Z_B - Z_A; shorter ramps become a step at Z_A
+# The reach of the ray-traced paths' ambient occlusion (nodes/bsdf.py, renderers/mitsuba_path.py): far enough
+# to stand for a uniform world around the whole scene
+AO_DISTANCE = 1.0e3
 
 
 def attenuation(d: np.ndarray, c1: float, c2: float, c3: float) -> np.ndarray:

@@ -34,6 +34,7 @@ import bpy
 
 from ..core import reflection
 from ..core.fold import ONE, ZERO, is_constant, unit
+from ..core.illumination import AO_DISTANCE
 from ..core.reflection import TERMS
 from ..core.reflection.base import ReflectionModel
 from ..core.scene import Light, Material, Options
@@ -42,7 +43,6 @@ from .graph import Graph, arrange, new_material
 
 POINT_FACTOR = 4.0 * math.pi**2  # undoes Cycles' 1/(4 pi) radiant intensity and the BSDF's 1/pi
 SUN_FACTOR = math.pi  # undoes the BSDF's 1/pi
-AO_DISTANCE = 1.0e3  # far enough to stand for a uniform world around the whole scene
 
 
 class Ambient(StrEnum):

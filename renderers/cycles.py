@@ -20,7 +20,6 @@ import numpy as np
 
 from ..addon import build
 from ..addon.build import BuildSpec, Materials, Spheres
-from ..core import illumination, metrics
 from ..core.scene import Scene
 from ..nodes import primitive
 from ..nodes.bsdf import Ambient
@@ -34,6 +33,7 @@ from .cycles_settings import (
     fixed,
     next_threshold,
 )
+from .film import noise_of_mean, post_process
 from .passes import configure_emission_path, render_passes
 from .registry import conflict, refuse
 from .result import Result
@@ -53,25 +53,6 @@ def configure(scene: bpy.types.Scene, settings: dict) -> None:
     scene.cycles.filter_width = 0.01 if settings["samples"] == 1 else 1.0
     scene.view_layers[0].cycles.pass_debug_sample_count = settings.get("use_adaptive_sampling", False)
     scene.render.use_persistent_data = True
-
-
-def post_process(rgba, depth, desc: Scene):
-    """Depth fog (S8) and saturation (S11) on a rendered linear image, per pixel from its depth pass.
-
-    The film is premultiplied (colour times the pixel's coverage alpha): both apply to the colour of what
-    the pixel covers, colour / alpha, and the result is premultiplied again, so a pixel's uncovered part
-    takes no fog."""
-    covered = rgba[..., 3] > 0
-    alpha = rgba[covered, 3:].astype(float)
-    finished = illumination.fog_and_saturate(rgba[covered, :3] / alpha, depth[covered], desc.fog, desc.options)
-    rgba[covered, :3] = alpha * finished
-    return illumination.normalize_image(rgba) if desc.options.saturation == "normalize" else rgba
-
-
-def noise_of_mean(a, b, depth, desc: Scene) -> float:
-    """The RMSE of the mean of two independent renders a and b (raw, before the post step) of one expectation,
-    against that expectation, post step included: E|a - b|^2 = 2 var, and the mean's is var / 2."""
-    return metrics.errors(post_process(a.copy(), depth, desc), post_process(b.copy(), depth, desc))["rmse"] / 2.0
 
 
 def samples_rendered(passes: dict, taken: int | None):

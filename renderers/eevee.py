@@ -17,7 +17,7 @@ from ..addon import build
 from ..addon.build import BuildSpec, Materials
 from ..core import reference
 from ..core.scene import Scene
-from .cycles import post_process
+from .film import post_process
 from .passes import configure_emission_path, render_passes
 from .registry import eevee_limits, refuse
 from .result import Result

@@ -57,20 +57,30 @@ def load(variant: str | None = None):
 
 def rgb(values) -> dict:
     """A constant colour as a Mitsuba texture."""
-    return {"type": "rgb", "value": list(values)}
+    return {"type": "rgb", "value": [float(v) for v in values]}
 
 
-def diffuse_colour(mi, ob, m) -> dict:
-    """k_d O_d as a Mitsuba texture: the checker of a plane (O_d, O_d2 on the odd squares of side `checker`
-    in world X, Y) is Mitsuba's checkerboard on the rectangle's uv, (u, v) = ((x, y) / half + 1) / 2, mapped
-    to (X, Y) / (2 checker): colour0 where both halves agree, on the even squares."""
-    colour = rgb(m.kd * c for c in m.Od)
+def object_colour(mi, ob, m, scale) -> dict:
+    """`scale` x O_d as a Mitsuba texture (`scale` per channel: k_d for the diffuse term, k_a I_a for the
+    ambient): the checker of a plane (O_d, O_d2 on the odd squares of side `checker` in world X, Y) is
+    Mitsuba's checkerboard on the rectangle's uv, (u, v) = ((x, y) / half + 1) / 2, mapped to (X, Y) /
+    (2 checker): colour0 where both halves agree, on the even squares."""
+    colour = rgb(np.multiply(scale, m.Od))
     if m.checker <= 0:
         return colour
-    half, scale = ob.size / 2.0, ob.size / (2.0 * m.checker)
+    half, scale_uv = ob.size / 2.0, ob.size / (2.0 * m.checker)
     offset = [(ob.center[a] - half) / (2.0 * m.checker) for a in (0, 1)]
-    to_uv = mi.ScalarTransform3f().translate(offset) @ mi.ScalarTransform3f().scale([scale, scale])
-    return {"type": "checkerboard", "color0": colour, "color1": rgb(m.kd * c for c in m.Od2), "to_uv": to_uv}
+    to_uv = mi.ScalarTransform3f().translate(offset) @ mi.ScalarTransform3f().scale([scale_uv, scale_uv])
+    return {"type": "checkerboard", "color0": colour, "color1": rgb(np.multiply(scale, m.Od2)), "to_uv": to_uv}
+
+
+def terms(mi, desc: Scene, ob) -> list:
+    """(model, Mitsuba BSDF) of each term of `ob`'s material that is on: its model's `mitsuba`, of colour
+    k_d O_d (the checker's texture) or k_s O_s."""
+    m = desc.materials[ob.material]
+    colours = {"diffuse": object_colour(mi, ob, m, (m.kd,) * 3), "specular": rgb(m.ks * c for c in m.Os)}
+    models = [(reflection.MODELS[getattr(m, t)], colours[t]) for t in reflection.TERMS if getattr(desc.options, t)]
+    return [(model, mi.load_dict(model.mitsuba(m.params, colour))) for model, colour in models]
 
 
 def sensor(mi, desc: Scene) -> dict:
@@ -126,6 +136,24 @@ def scene_dict(mi, desc: Scene) -> dict:
     return d
 
 
+def light_radiance(mi, desc: Scene, k: int, emitter, si, active):
+    """(Mitsuba's direction sample from `si` to light k, its radiance as the slides' light: pi I_L, no
+    1 / d^2 (undone by d^2), x f_at (S7) where attenuation is on, x Warn's (-L.D)^p for a spot)."""
+    import drjit as dr
+
+    light = desc.lights[k]
+    ds, radiance = emitter.sample_direction(si, mi.Point2f(0.5), active)
+    if light.type != "directional":  # the slides' point and spot lights do not fall off
+        radiance *= dr.square(ds.dist)
+        if desc.options.attenuation:
+            d = ds.dist
+            radiance /= dr.maximum(light.c1 + light.c2 * d + light.c3 * d * d, 1.0)
+    if light.type == "spot" and light.spot_exponent != 0.0:
+        axis = mi.Vector3f(np.asarray(light.direction, float) / np.linalg.norm(light.direction))
+        radiance *= dr.power(dr.maximum(dr.dot(-ds.d, axis), 0.0), light.spot_exponent)
+    return ds, radiance
+
+
 def lit(mi, desc: Scene, scene, si, lobes: list) -> object:
     """sum over lights and lobes of I_L pi f cos (x f_at, x (-L.D)^p), at the interactions `si` (no shadows).
     `lobes`: per object, the Mitsuba BSDFs of its terms that are on."""
@@ -135,16 +163,8 @@ def lit(mi, desc: Scene, scene, si, lobes: list) -> object:
     total = mi.Color3f(0.0)
     ctx = mi.BSDFContext()
     shapes = {s.id(): s for s in scene.shapes()}
-    for k, light in enumerate(desc.lights):
-        ds, radiance = emitters[f"light{k}"].sample_direction(si, mi.Point2f(0.5), si.is_valid())
-        if light.type != "directional":  # the slides' point and spot lights do not fall off
-            radiance *= dr.square(ds.dist)
-            if desc.options.attenuation:
-                d = ds.dist
-                radiance /= dr.maximum(light.c1 + light.c2 * d + light.c3 * d * d, 1.0)
-        if light.type == "spot" and light.spot_exponent != 0.0:
-            axis = mi.Vector3f(np.asarray(light.direction, float) / np.linalg.norm(light.direction))
-            radiance *= dr.power(dr.maximum(dr.dot(-ds.d, axis), 0.0), light.spot_exponent)
+    for k in range(len(desc.lights)):
+        ds, radiance = light_radiance(mi, desc, k, emitters[f"light{k}"], si, si.is_valid())
         wo = si.to_local(ds.d)
         for j, bsdfs in enumerate(lobes):
             on = _on(mi, si, shapes[f"object{j}"])
@@ -160,12 +180,7 @@ def render_direct(desc: Scene, variant: str | None = None) -> Result:
     start = time.perf_counter()
     mi = load(variant)
     scene = mi.load_dict(scene_dict(mi, desc))
-    lobes = []
-    for ob in desc.objects:
-        m = desc.materials[ob.material]
-        colours = {"diffuse": diffuse_colour(mi, ob, m), "specular": rgb(m.ks * c for c in m.Os)}
-        models = [(reflection.MODELS[getattr(m, t)], colours[t]) for t in reflection.TERMS if getattr(desc.options, t)]
-        lobes.append([mi.load_dict(model.mitsuba(m.params, colour)) for model, colour in models])
+    lobes = [[bsdf for _, bsdf in terms(mi, desc, ob)] for ob in desc.objects]
     built = time.perf_counter() - start
     start = time.perf_counter()
     w, h = desc.camera.resolution

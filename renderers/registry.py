@@ -233,6 +233,14 @@ RENDERERS: dict[str, Renderer] = {
             projected_limits,
         ),
         Renderer(
+            "mitsuba",
+            "Mitsuba 3 path tracing of the `cycles` scene: shadows, bounces, occluded ambient, the exact models",
+            lazy("mitsuba_path", "path_traced"),
+            False,
+            ("spp", "depth", "rmse"),
+            mitsuba_limits,
+        ),
+        Renderer(
             "mitsuba-direct",
             "Mitsuba 3 direct light, no shadows: the local terms, one ray through each pixel's centre",
             lazy("mitsuba", "render_direct"),

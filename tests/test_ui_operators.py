@@ -300,7 +300,7 @@ def test_undo_after_render_view_removes_the_image(undoable, out):
 # renderer must render: OSL's shadow rays in their own process (addon/osl_render.py) and EEVEE headless
 # on EGL included, on every build this suite runs on.
 # Mitsuba 3 is an optional extra (make mitsuba): where it is not installed, its renderer says so in its cell.
-OPTIONAL = {"mitsuba-direct": "not installed"} if registry.mitsuba_missing() else {}
+OPTIONAL = {name: "not installed" for name in ("mitsuba", "mitsuba-direct")} if registry.mitsuba_missing() else {}
 SHEET_FAILURES = {
     "phong-n": {"projected-shadow": "exactly one ground", **OPTIONAL},  # S16a projects onto a plane; none here
     "shadows": {**OPTIONAL},  # a ground and one light: every renderer takes it

@@ -17,6 +17,7 @@ PATH_ORDER = (  # every registered renderer has a plan, and so has each study (p
     "cycles-local-shadow",
     "projected-shadow",
     "eevee",
+    "mitsuba",
     "mitsuba-direct",
     *STUDIES,
 )

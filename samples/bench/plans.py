@@ -16,7 +16,7 @@ from .config import WHITTED_DEPTH, SizePlan
 from .cycles_plans import CYCLES_PATHS, plan_cycles
 from .live import plan_command_line, plan_live
 from .models import plan_models
-from .references import Converged
+from .references import Converged, converge
 from .scenes import scene, tessellated
 from .study import Bench
 from .timing import timed
@@ -112,6 +112,24 @@ def plan_mitsuba_direct(b: Bench, plan: SizePlan) -> None:
     against_local(b, plan, name, name, "local", RENDERERS[name].run, profile=False, engine="Mitsuba 3")
 
 
+def plan_mitsuba(b: Bench, plan: SizePlan) -> None:
+    """Mitsuba 3's path tracing (an optional extra, docs/mitsuba.md) of the shadows preset against its own
+    converged image (`cycles`'s samples a half, seeds 1 and 2), at the Whitted tracer's sample counts, where
+    it is installed; else one line says why there is no row."""
+    name, preset = "mitsuba", b.config.presets["shadows"]
+    desc = b.desc("shadows", plan.size)
+    reason = RENDERERS[name].cannot_render(desc)
+    if reason:
+        print(f"  {name}: no rows ({reason})")
+        return
+    run = RENDERERS[name].run
+    conv = converge(lambda seed: run(desc, spp=plan.converged["cycles"], seed=seed), plan.converged["cycles"])
+    ref_name = f"mitsuba, 2 x {conv.spp} spp (seeds 1, 2)"
+    for spp in plan.whitted_spp:
+        res, t = timed(functools.partial(run, desc, spp=spp), b.config.runs, None, b.base(preset, plan.size))
+        b.add(name, name, preset, plan.size, res, t, conv.rgba, ref_name, None, conv.noise, spp=spp, engine="Mitsuba 3")
+
+
 def plan_whitted(b: Bench, plan: SizePlan) -> None:
     """S18's numpy tracer against its own converged multisampled image (stratified, seeds 1 and 2)."""
     conv = b.whitted(plan)
@@ -155,6 +173,7 @@ PLANS: dict[str, Callable[[Bench, SizePlan], None]] = {
     "cycles-local-shadow": plan_local_shadow,
     "projected-shadow": plan_projected,
     "eevee": plan_eevee,
+    "mitsuba": plan_mitsuba,
     "mitsuba-direct": plan_mitsuba_direct,
     "models": plan_models,
     "live": plan_live,

@@ -1,0 +1,119 @@
+"""`mitsuba`, Mitsuba 3 path tracing of the `cycles` scene (renderers/mitsuba_path.py, docs/mitsuba.md):
+- against `cycles` where Cycles' BSDFs are the slides' models (Lambert's Diffuse BSDF, k_r's perfect
+  mirror, k_t's perfect refraction; the Phong highlights off, their Cycles counterpart is a Beckmann
+  lobe), two seeds each: the same expectation within their combined noise;
+- against S18's numpy tracer where both compute the same image exactly: `mitsuba` at depth 0 (Cycles'
+  meaning: direct light, no bounce) with the ambient off is Whitted at depth 1, one ray through each pixel
+  centre, the slides' Phong exactly, within the float32 bound of `mitsuba-direct`;
+- stopped by noise at the preset's stated RMSE, against its own converged image.
+docs/conventions.md, "Mitsuba path", derives every bound. Skipped where Mitsuba is not installed.
+"""
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from test_mitsuba import EDGE_PIXELS, bound
+
+from illumination_lab.core import metrics, presets, reference
+from illumination_lab.renderers import cycles_settings, mitsuba_path, numeric
+from illumination_lab.renderers.registry import RENDERERS, mitsuba_missing, stated_options
+
+SIZE = (96, 48)
+DEPTH = 4  # `cycles`' default
+SPP = 64  # a pixel, each of the two seeds of each renderer
+STATED = 0.012  # the RMSE each renderer's two-seed mean must be within, against its own expectation
+Z = 4.0  # standard errors (docs/conventions.md, "Mitsuba path")
+
+pytestmark = [
+    pytest.mark.mitsuba,
+    pytest.mark.skipif(mitsuba_missing() is not None, reason="Mitsuba is not installed: `make test-mitsuba`"),
+]
+
+
+def with_options(desc, **changes):
+    return replace(desc, options=replace(desc.options, **changes))
+
+
+def spot_attenuated(desc):
+    """`desc` under a spot aimed at its second object (its cone's edge on the ground), Warn's p = 2, and f_at
+    on with c1 + c2 d + c3 d^2 > 1 at every distance the scene holds."""
+    light = desc.lights[0]
+    aim = tuple(np.subtract(desc.objects[1].center, light.location))
+    light = replace(light, type="spot", direction=aim, spot_angle=0.4, spot_exponent=2.0, c1=0.5, c2=0.05, c3=0.03)
+    return with_options(replace(desc, lights=[light]), attenuation=True)
+
+
+def sun(desc):
+    return replace(desc, lights=[replace(desc.lights[0], type="directional", direction=(-0.3, 0.5, -0.8))])
+
+
+def scenes(specular: bool, ambient: bool):
+    """The shadows and whitted presets, and shadows under an attenuated spot and under a sun."""
+    shadows, whitted = (with_options(presets.PRESETS[n].scene(SIZE), specular=specular) for n in ("shadows", "whitted"))
+    found = {"shadows": shadows, "whitted": whitted, "spot-attenuated": spot_attenuated(shadows), "sun": sun(shadows)}
+    return {name: with_options(desc, ambient=ambient) for name, desc in found.items()}
+
+
+def agreement(m1, m2, c1, c2):
+    """(z of the squared difference beyond the noise, z of the mean difference, each mean's RMSE) of the
+    two-seed means m and c, over the pixels any render covers (docs/conventions.md, "Mitsuba path")."""
+    covered = np.any([x[..., 3] > 0 for x in (m1, m2, c1, c2)], axis=0)
+    m, c = (m1 + m2) / 2.0, (c1 + c2) / 2.0
+    noise_m, noise_c = (((a - b) ** 2 / 4.0).mean(-1)[covered] for a, b in ((m1, m2), (c1, c2)))
+    q = ((m - c) ** 2).mean(-1)[covered] - noise_m - noise_c
+    d = (m - c).mean(-1)[covered]
+    z = lambda x: float(x.mean() / (x.std() / math.sqrt(x.size)))  # noqa: E731
+    return z(q), z(d), float(np.sqrt(noise_m.mean())), float(np.sqrt(noise_c.mean()))
+
+
+@pytest.mark.parametrize("name", ["shadows", "whitted", "spot-attenuated"])
+def test_mitsuba_is_cycles_within_their_noise(bpy, name):
+    """Matte spheres over the checkered ground (occluded ambient, the diffuse-ray rule), the mirror and the
+    glass (total internal reflection), an attenuated spot: the same expectation as `cycles`."""
+    from illumination_lab.renderers import cycles
+
+    desc = scenes(specular=False, ambient=True)[name]
+    m1, m2 = (mitsuba_path.path_traced(desc, spp=SPP, depth=DEPTH, seed=s).rgba for s in (1, 2))
+    fixed = cycles_settings.derived_settings(desc, DEPTH, SPP)
+    c1, c2 = (cycles.render_cycles(desc, depth=DEPTH, settings={**fixed, "seed": s}).rgba for s in (1, 2))
+    assert max(x[..., :3].max() for x in (m1, m2, c1, c2)) < 1.0  # the clamp (S11) never acted: linear means
+    squared, mean, e_m, e_c = agreement(m1, m2, c1, c2)
+    assert e_m <= STATED and e_c <= STATED, (e_m, e_c)
+    assert squared <= Z and abs(mean) <= Z, (squared, mean, e_m, e_c)
+
+
+@pytest.mark.parametrize("name", ["shadows", "whitted", "spot-attenuated", "sun"])
+def test_mitsuba_at_depth_0_is_whitted_at_depth_1_exactly(name):
+    """Shadows, the slides' Phong, f_at and Warn's spot through one ray per pixel centre: no noise at all
+    (point lights, no ambient), so the float32 bound of `mitsuba-direct` holds, and a shadow edge or a
+    silhouette may part EDGE_PIXELS pixels."""
+    desc = scenes(specular=True, ambient=False)[name]
+    m = mitsuba_path.path_traced(desc, spp=1, depth=0).rgba
+    w = numeric.render_whitted(desc, depth=1, spp=1).rgba
+    beyond = np.abs(m - w)[..., :3].max(-1) > bound(desc, reference.render(desc))
+    assert beyond.sum() <= EDGE_PIXELS and (m[..., 3] != w[..., 3]).sum() <= EDGE_PIXELS, beyond.sum()
+
+
+def test_stopped_by_noise_at_the_stated_rmse_reaches_it_against_a_converged_image():
+    """The whitted preset (its Phong highlights exact) at its stated RMSE T (Preset.cycles_rmse): the record
+    says it reached T; against a converged image (2 x 512 samples, its own noise r removed in quadrature) the
+    truth t is within 1.25 T, and the estimate within T / 4 of it (docs/conventions.md, "Cells stopped by
+    noise", parts 1 and 2; "Mitsuba path")."""
+    desc = presets.PRESETS["whitted"].scene(SIZE)
+    options = stated_options("mitsuba", {}, "whitted")
+    assert options == {"rmse": 0.04}
+    cell = RENDERERS["mitsuba"].run(desc, **options)
+    sampling = cell.settings["sampling"]
+    assert sampling["reached"] and sampling["rmse_estimate"] <= 0.04 and sampling["target_rmse"] == 0.04
+    assert cell.settings["spp"] == 2 * sum(r["spp"] for r in sampling["rounds"])
+    a, b = (mitsuba_path.path_traced(desc, spp=512, seed=s).rgba for s in (101, 102))
+    noise = metrics.errors(a, b)["rmse"] / 2.0
+    true = math.sqrt(max(metrics.errors(cell.rgba, (a + b) / 2.0)["rmse"] ** 2 - noise**2, 0.0))
+    assert true <= 1.25 * 0.04 and abs(true - sampling["rmse_estimate"]) <= 0.25 * 0.04, (true, sampling)
+
+
+def test_a_fixed_sample_count_and_a_target_exclude_each_other():
+    with pytest.raises(ValueError, match="exclude each other"):
+        RENDERERS["mitsuba"].run(presets.PRESETS["shadows"].scene((16, 8)), spp=4, rmse=0.01)
