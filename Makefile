@@ -89,9 +89,10 @@ $(MITSUBA_STAMP): $(STAMP) requirements-mitsuba.txt
 
 mitsuba: $(MITSUBA_STAMP)
 
-# Mitsuba against the numpy reference (tests/test_mitsuba.py; `make test` skips them without the extra).
+# Mitsuba against the numpy reference and Cycles (tests/test_mitsuba*.py; `make test` skips them without the
+# extra).
 test-mitsuba: $(MITSUBA_STAMP)
-	$(PY) -m pytest -q -m mitsuba tests/test_mitsuba.py
+	$(PY) -m pytest -q -m mitsuba tests/test_mitsuba.py tests/test_mitsuba_path.py
 
 clean:
 	rm -rf out dist .pytest_cache .ruff_cache

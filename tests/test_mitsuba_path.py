@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from test_mitsuba import EDGE_PIXELS, bound
 
-from illumination_lab.core import metrics, presets, reference
+from illumination_lab.core import illumination, metrics, presets, reference, vectors, whitted
 from illumination_lab.renderers import cycles_settings, mitsuba_path, numeric
 from illumination_lab.renderers.registry import RENDERERS, mitsuba_missing, stated_options
 
@@ -25,6 +25,9 @@ DEPTH = 4  # `cycles`' default
 SPP = 64  # a pixel, each of the two seeds of each renderer
 STATED = 0.012  # the RMSE each renderer's two-seed mean must be within, against its own expectation
 Z = 4.0  # standard errors (docs/conventions.md, "Mitsuba path")
+# How far Mitsuba's shadow ray may pass from numpy's: its start offset (1 + |p|) 1500 u at |p| <= 32, and
+# its float32 displacement over 32 units, 32 EPS (docs/conventions.md, "Mitsuba path")
+SHIFT = 33 * 1500 * 2.0**-24 + 32 * 2.0**-15
 
 pytestmark = [
     pytest.mark.mitsuba,
@@ -45,15 +48,23 @@ def spot_attenuated(desc):
     return with_options(replace(desc, lights=[light]), attenuation=True)
 
 
-def sun(desc):
-    return replace(desc, lights=[replace(desc.lights[0], type="directional", direction=(-0.3, 0.5, -0.8))])
+def sun_glowing(desc):
+    """`desc` under a sun, its spheres glowing with k_i = 0.1 (S2): an emission that only rays leaving a
+    diffuse term do not see, as the ambient's."""
+    glowing = {k: replace(m, ki=0.0 if k == "ground" else 0.1) for k, m in desc.materials.items()}
+    light = replace(desc.lights[0], type="directional", direction=(-0.3, 0.5, -0.8))
+    return with_options(replace(desc, lights=[light], materials=glowing), intrinsic=True)
 
 
-def scenes(specular: bool, ambient: bool):
-    """The shadows and whitted presets, and shadows under an attenuated spot and under a sun."""
+def scenes(specular: bool, emission: bool):
+    """The shadows and whitted presets, shadows under an attenuated spot, and under a sun with k_i;
+    `emission`: the ambient and k_i as given, else both off. Saturation (S11) none, so that each image is
+    a linear estimate (a clamped mean is not the mean clamped)."""
     shadows, whitted = (with_options(presets.PRESETS[n].scene(SIZE), specular=specular) for n in ("shadows", "whitted"))
-    found = {"shadows": shadows, "whitted": whitted, "spot-attenuated": spot_attenuated(shadows), "sun": sun(shadows)}
-    return {name: with_options(desc, ambient=ambient) for name, desc in found.items()}
+    found = {"shadows": shadows, "whitted": whitted, "spot-attenuated": spot_attenuated(shadows)}
+    found["sun-glowing"] = sun_glowing(shadows)
+    off = {} if emission else {"ambient": False, "intrinsic": False}
+    return {name: with_options(desc, saturation="none", **off) for name, desc in found.items()}
 
 
 def agreement(m1, m2, c1, c2):
@@ -68,31 +79,51 @@ def agreement(m1, m2, c1, c2):
     return z(q), z(d), float(np.sqrt(noise_m.mean())), float(np.sqrt(noise_c.mean()))
 
 
-@pytest.mark.parametrize("name", ["shadows", "whitted", "spot-attenuated"])
+@pytest.mark.parametrize("name", ["shadows", "whitted", "spot-attenuated", "sun-glowing"])
 def test_mitsuba_is_cycles_within_their_noise(bpy, name):
     """Matte spheres over the checkered ground (occluded ambient, the diffuse-ray rule), the mirror and the
-    glass (total internal reflection), an attenuated spot: the same expectation as `cycles`."""
+    glass (total internal reflection), an attenuated spot, a sun and k_i: the same expectation as `cycles`."""
     from illumination_lab.renderers import cycles
 
-    desc = scenes(specular=False, ambient=True)[name]
+    desc = scenes(specular=False, emission=True)[name]
     m1, m2 = (mitsuba_path.path_traced(desc, spp=SPP, depth=DEPTH, seed=s).rgba for s in (1, 2))
     fixed = cycles_settings.derived_settings(desc, DEPTH, SPP)
     c1, c2 = (cycles.render_cycles(desc, depth=DEPTH, settings={**fixed, "seed": s}).rgba for s in (1, 2))
-    assert max(x[..., :3].max() for x in (m1, m2, c1, c2)) < 1.0  # the clamp (S11) never acted: linear means
     squared, mean, e_m, e_c = agreement(m1, m2, c1, c2)
     assert e_m <= STATED and e_c <= STATED, (e_m, e_c)
     assert squared <= Z and abs(mean) <= Z, (squared, mean, e_m, e_c)
 
 
-@pytest.mark.parametrize("name", ["shadows", "whitted", "spot-attenuated", "sun"])
+def grazing(desc):
+    """The pixels whose shadow ray passes within SHIFT of an occluder: where numpy's verdict for some light
+    changes as the ray's start moves SHIFT sqrt 2 across the ray, each of four ways."""
+    g = reference.geometry(desc)
+    hit, offset = g["index"] >= 0, whitted.acne_offset(desc)
+    P, N, own = g["P"][hit], g["N"][hit], g["index"][hit]
+    found = np.zeros(hit.shape, bool)
+    for light in desc.lights:
+        L, _ = illumination.light_vector(light, P)
+        other = np.where(np.abs(L[:, 2:]) < 0.9, (0.0, 0.0, 1.0), (1.0, 0.0, 0.0))
+        across = vectors.normalize(np.cross(L, other))
+        seen = reference.visibility(desc, P, N, light, offset, own)
+        for step in (across, -across, np.cross(L, across), -np.cross(L, across)):
+            moved = reference.visibility(desc, P + SHIFT * math.sqrt(2.0) * step, N, light, offset, own)
+            found[hit] |= (moved != seen)[:, 0]
+    return found
+
+
+@pytest.mark.parametrize("name", ["shadows", "whitted", "spot-attenuated", "sun-glowing"])
 def test_mitsuba_at_depth_0_is_whitted_at_depth_1_exactly(name):
-    """Shadows, the slides' Phong, f_at and Warn's spot through one ray per pixel centre: no noise at all
-    (point lights, no ambient), so the float32 bound of `mitsuba-direct` holds, and a shadow edge or a
-    silhouette may part EDGE_PIXELS pixels."""
-    desc = scenes(specular=True, ambient=False)[name]
+    """Shadows, the slides' Phong, f_at, Warn's spot and a sun through one ray per pixel centre: no noise
+    at all (delta lights; no ambient and no k_i, which a glossy ray could see), so the float32 bound of
+    `mitsuba-direct` holds but where a shadow ray grazes an occluder (`grazing`), and a silhouette may part
+    EDGE_PIXELS pixels."""
+    desc = scenes(specular=True, emission=False)[name]
     m = mitsuba_path.path_traced(desc, spp=1, depth=0).rgba
     w = numeric.render_whitted(desc, depth=1, spp=1).rgba
-    beyond = np.abs(m - w)[..., :3].max(-1) > bound(desc, reference.render(desc))
+    edges = grazing(desc)
+    assert edges.mean() < 0.01  # a shadow's edge, not the image
+    beyond = (np.abs(m - w)[..., :3].max(-1) > bound(desc, reference.render(desc))) & ~edges
     assert beyond.sum() <= EDGE_PIXELS and (m[..., 3] != w[..., 3]).sum() <= EDGE_PIXELS, beyond.sum()
 
 
