@@ -28,7 +28,7 @@ sampler, seeded. A render is `spp` samples, or by default stopped by noise: two 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -75,14 +75,14 @@ def surface(mi, desc: Scene, ob) -> Surface:
     """The lobes of `ob`'s material that reflect anything, their shares by strength (k times the colour's
     mean), its ambient emission and k_i, as nodes/bsdf.py builds them for Cycles."""
     m, o = desc.materials[ob.material], desc.options
-    strength = {"diffuse": m.kd * max(np.mean(m.Od), np.mean(m.Od2) if m.checker > 0 else 0.0)}
-    strength["specular"] = m.ks * np.mean(m.Os)
-    found = [(model.term, strength[model.term], bsdf) for model, bsdf in terms(mi, desc, ob)]
-    found = [("diffuse" if term == "diffuse" else "glossy", s, bsdf, 0.0) for term, s, bsdf in found]
-    found += [(kind, k, None, k) for kind, k in (("mirror", m.kr), ("refraction", m.kt))]
-    found = [f for f in found if f[1] > 0.0]
-    total = sum(f[1] for f in found)
-    lobes = tuple(Lobe(kind, s / total, bsdf, k) for kind, s, bsdf, k in found)
+    od = max(np.mean(m.Od), np.mean(m.Od2)) if m.checker > 0 else np.mean(m.Od)
+    strength = {"diffuse": m.kd * od, "specular": m.ks * np.mean(m.Os)}
+    kinds = {"diffuse": "diffuse", "specular": "glossy"}
+    found = [Lobe(kinds[model.term], strength[model.term], bsdf) for model, bsdf in terms(mi, desc, ob)]
+    found += [Lobe(kind, k, None, k) for kind, k in (("mirror", m.kr), ("refraction", m.kt))]
+    found = [lobe for lobe in found if lobe.share > 0.0]
+    total = sum(lobe.share for lobe in found)
+    lobes = tuple(replace(lobe, share=lobe.share / total) for lobe in found)
     ambient = None
     if o.ambient and m.ka > 0.0 and max(desc.ambient) > 0.0:
         ambient = mi.load_dict(object_colour(mi, ob, m, m.ka * np.asarray(desc.ambient, float)))

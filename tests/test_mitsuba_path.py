@@ -18,7 +18,7 @@ from test_mitsuba import EDGE_PIXELS, bound
 
 from illumination_lab.core import illumination, metrics, presets, reference, vectors, whitted
 from illumination_lab.renderers import cycles_settings, mitsuba_path, numeric
-from illumination_lab.renderers.registry import RENDERERS, mitsuba_missing, stated_options
+from illumination_lab.renderers.registry import RENDERERS, CannotRender, mitsuba_missing, stated_options
 
 SIZE = (96, 48)
 DEPTH = 4  # `cycles`' default
@@ -148,3 +148,10 @@ def test_stopped_by_noise_at_the_stated_rmse_reaches_it_against_a_converged_imag
 def test_a_fixed_sample_count_and_a_target_exclude_each_other():
     with pytest.raises(ValueError, match="exclude each other"):
         RENDERERS["mitsuba"].run(presets.PRESETS["shadows"].scene((16, 8)), spp=4, rmse=0.01)
+
+
+def test_without_llvm_it_refuses_in_one_line_before_any_work(monkeypatch):
+    """The path tracer is a wavefront over Dr.Jit arrays: the scalar variant, one ray a call, cannot run it."""
+    monkeypatch.setattr(mitsuba_path, "libllvm", lambda: None)
+    with pytest.raises(CannotRender, match="needs Mitsuba's vectorised variant"):
+        RENDERERS["mitsuba"].run(presets.PRESETS["shadows"].scene((16, 8)))
