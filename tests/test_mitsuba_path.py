@@ -16,7 +16,8 @@ import numpy as np
 import pytest
 from test_mitsuba import EDGE_PIXELS, bound
 
-from illumination_lab.core import illumination, metrics, presets, reference, vectors, whitted
+from illumination_lab.core import illumination, metrics, presets, reference, reflection, vectors, whitted
+from illumination_lab.core.scene import with_setting
 from illumination_lab.renderers import cycles_settings, mitsuba_path, numeric
 from illumination_lab.renderers.registry import RENDERERS, CannotRender, mitsuba_missing, stated_options
 
@@ -79,19 +80,32 @@ def agreement(m1, m2, c1, c2):
     return z(q), z(d), float(np.sqrt(noise_m.mean())), float(np.sqrt(noise_c.mean()))
 
 
-@pytest.mark.parametrize("name", ["shadows", "whitted", "spot-attenuated", "sun-glowing"])
-def test_mitsuba_is_cycles_within_their_noise(bpy, name):
-    """Matte spheres over the checkered ground (occluded ambient, the diffuse-ray rule), the mirror and the
-    glass (total internal reflection), an attenuated spot, a sun and k_i: the same expectation as `cycles`."""
+def within_noise(desc):
+    """`mitsuba` and `cycles` at SPP, seeds 1 and 2 each: each mean's RMSE within STATED, and the squared
+    difference beyond both noises and the mean difference within Z standard errors."""
     from illumination_lab.renderers import cycles
 
-    desc = scenes(specular=False, emission=True)[name]
     m1, m2 = (mitsuba_path.path_traced(desc, spp=SPP, depth=DEPTH, seed=s).rgba for s in (1, 2))
     fixed = cycles_settings.derived_settings(desc, DEPTH, SPP)
     c1, c2 = (cycles.render_cycles(desc, depth=DEPTH, settings={**fixed, "seed": s}).rgba for s in (1, 2))
     squared, mean, e_m, e_c = agreement(m1, m2, c1, c2)
     assert e_m <= STATED and e_c <= STATED, (e_m, e_c)
     assert squared <= Z and abs(mean) <= Z, (squared, mean, e_m, e_c)
+
+
+@pytest.mark.parametrize("name", ["shadows", "whitted", "spot-attenuated", "sun-glowing"])
+def test_mitsuba_is_cycles_within_their_noise(bpy, name):
+    """Matte spheres over the checkered ground (occluded ambient, the diffuse-ray rule), the mirror and the
+    glass (total internal reflection), an attenuated spot, a sun and k_i: the same expectation as `cycles`."""
+    within_noise(scenes(specular=False, emission=True)[name])
+
+
+@pytest.mark.skipif(reflection.MODELS["ggx"].mitsuba is None, reason="no Mitsuba BSDF for GGX here yet")
+def test_a_surface_of_two_smooth_lobes_is_cycles_within_their_noise(bpy):
+    """The shadows preset's spheres Lambert + GGX (r = 0.4, F0 = 1: Cycles' Glossy GGX exactly): a bounce
+    picks one of two lobes, weighted by the mixture's density over both."""
+    desc = with_setting(scenes(specular=True, emission=True)["shadows"], "*", "specular", "ggx")
+    within_noise(with_setting(with_setting(desc, "*", "roughness", 0.4), "*", "f0", 1.0))
 
 
 def grazing(desc):
