@@ -19,8 +19,8 @@ the path is a wavefront loop over Dr.Jit arrays, as Cycles' settings for `depth`
   bounce lands.
 
 Pixels: one sample at the pixel's centre, more uniform over the pixel (Cycles' box filter); the film is
-premultiplied by the share of camera rays that hit, the depth is the pixel's first sample's, and fog (S8)
-and saturation (S11) are the post step of renderers/film.py. Samples come from Mitsuba's `independent`
+premultiplied by the share of camera rays that hit, the depth pass is the pixel centre's (as Cycles'), and
+fog (S8) and saturation (S11) are the post step of renderers/film.py. Samples come from Mitsuba's `independent`
 sampler, seeded. A render is `spp` samples, or by default stopped by noise: two independent halves
 (seeds 2r, 2r + 1), rounds doubling their samples, until the mean's RMSE, rmse(a, b) / 2, reaches `rmse`.
 """
@@ -42,7 +42,7 @@ from .registry import conflict, mitsuba_limits, refuse
 from .result import Result
 
 LANES = 1 << 19  # samples traced at once: a pass of the wavefront, its memory bounded
-FAR = 1.0e10  # the depth of a pixel whose depth sample missed
+FAR = 1.0e10  # the depth pass where the pixel centre misses (Cycles' value there)
 # Rounds stopped by noise: PILOT_SAMPLES a half, doubling, to Cycles' most a half and round
 ROUNDS = int(np.log2(cycles_settings.MAX_SAMPLES // cycles_settings.PILOT_SAMPLES)) + 1
 NEEDS_LLVM = (
@@ -106,35 +106,45 @@ class Tracer:
         self.ctx = mi.BSDFContext()
 
     def render(self, spp: int, seed: int):
-        """The raw film (H, W, 4) of `spp` samples a pixel, premultiplied, before the post step, and the
-        depth of each pixel's first sample (H, W)."""
+        """The raw film (H, W, 4) of `spp` samples a pixel, premultiplied, before the post step."""
         w, h = self.desc.camera.resolution
         per_pass = max(1, min(spp, LANES // (w * h)))
-        colour, hits, depth, done, k = np.zeros((w * h, 3)), np.zeros(w * h), None, 0, 0
+        colour, hits, done, k = np.zeros((w * h, 3)), np.zeros(w * h), 0, 0
         while done < spp:
             n = min(per_pass, spp - done)
-            c, hit, z = self.trace(n, spp == 1, seed * 4096 + k)
+            c, hit = self.trace(n, spp == 1, seed * 4096 + k)
             colour += c.reshape(w * h, n, 3).sum(1)
             hits += hit.reshape(w * h, n).sum(1)
-            depth = z.reshape(w * h, n)[:, 0] if depth is None else depth
             done, k = done + n, k + 1
-        rgba = np.concatenate([colour, hits[:, None]], axis=1) / spp
-        return rgba.reshape(h, w, 4), depth.reshape(h, w)
+        return (np.concatenate([colour, hits[:, None]], axis=1) / spp).reshape(h, w, 4)
+
+    def depth(self):
+        """The depth pass (H, W, 1), as Cycles': the view depth of each pixel centre's hit, FAR where it
+        misses."""
+        mi, dr = self.mi, self.dr
+        si = self.scene.ray_intersect(self.camera_rays(1, None))
+        loc, _, forward = frame(self.desc.camera)
+        z = dr.select(si.is_valid(), dr.dot(si.p - mi.ScalarPoint3f(loc), mi.ScalarVector3f(forward)), FAR)
+        w, h = self.desc.camera.resolution
+        return np.asarray(z, float).reshape(h, w, 1)
+
+    def camera_rays(self, n: int, sampler):
+        """`n` rays a pixel, lane = pixel x n + sample: uniform over the pixel, or its centre (no sampler)."""
+        mi, dr = self.mi, self.dr
+        w, h = self.desc.camera.resolution
+        pixel = dr.arange(mi.UInt32, w * h * n) // n
+        offset = mi.Point2f(0.5) if sampler is None else sampler.next_2d()
+        film = (mi.Point2f(mi.Float(pixel % w), mi.Float(pixel // w)) + offset) / mi.ScalarVector2f(w, h)
+        return self.scene.sensors()[0].sample_ray(0.0, 0.5, film, mi.Point2f(0.5))[0]
 
     def trace(self, n: int, centre: bool, seed: int):
-        """`n` paths a pixel, lane = pixel x n + sample: their colour (lanes, 3), hit (lanes), camera depth."""
+        """`n` paths a pixel (lane = pixel x n + sample): their colour (lanes, 3) and whether each hit."""
         mi, dr = self.mi, self.dr
         w, h = self.desc.camera.resolution
         sampler = mi.load_dict({"type": "independent"})
         sampler.seed(seed, w * h * n)
-        pixel = dr.arange(mi.UInt32, w * h * n) // n
-        offset = mi.Point2f(0.5) if centre else sampler.next_2d()
-        film = (mi.Point2f(mi.Float(pixel % w), mi.Float(pixel // w)) + offset) / mi.ScalarVector2f(w, h)
-        ray, _ = self.scene.sensors()[0].sample_ray(0.0, 0.5, film, mi.Point2f(0.5))
-        si = self.scene.ray_intersect(ray)
+        si = self.scene.ray_intersect(self.camera_rays(n, None if centre else sampler))
         hit = si.is_valid()
-        loc, _, forward = frame(self.desc.camera)
-        depth = dr.select(hit, dr.dot(si.p - mi.ScalarPoint3f(loc), mi.ScalarVector3f(forward)), FAR)
         L, beta, active, diffuse = mi.Color3f(0.0), mi.Color3f(1.0), mi.Bool(hit), mi.Bool(False)
         for bounce in range(self.bounces + 2):
             active &= si.is_valid()
@@ -148,7 +158,7 @@ class Tracer:
             si = self.scene.ray_intersect(si.spawn_ray(si.to_world(wo)), active)
             sampler.schedule_state()
             dr.eval(L, beta, active, diffuse, si)
-        return np.asarray(L, float).T, np.asarray(hit, float), np.asarray(depth, float)
+        return np.asarray(L, float).T, np.asarray(hit, float)
 
     def on(self, si, j: int, mask):
         return mask & (si.shape == self.shapes[j])
@@ -246,28 +256,28 @@ def path_traced(desc: Scene, spp: int | None = None, depth: int = 4, rmse: float
     record = {"engine": "Mitsuba 3", "mitsuba": mi.__version__, "variant": mi.variant(), "max_bounces": tracer.bounces}
     record |= {"shadows": True, "ambient": "occluded", "ao_distance": AO_DISTANCE, "russian_roulette": False}
     record["pixel_filter"] = "box over the pixel (one sample: its centre)"
+    z = tracer.depth()
     if spp is not None:
-        raw, z = tracer.render(spp, seed)
+        raw = tracer.render(spp, seed)
         record |= {"spp": spp, "seed": seed}
     else:
-        raw, z, sampling = until_noise(tracer, desc, rmse or cycles_settings.TARGET_RMSE)
+        raw, sampling = until_noise(tracer, desc, z, rmse or cycles_settings.TARGET_RMSE)
         record |= {"spp": sampling["samples"], "sampling": sampling}
     rgba = post_process(raw, z, desc).astype(np.float32)
     seconds = {"build": built, "render": time.perf_counter() - start}
     return Result(rgba, desc, seconds, record, {"Depth": z.astype(np.float32)})
 
 
-def until_noise(tracer: Tracer, desc: Scene, target: float):
+def until_noise(tracer: Tracer, desc: Scene, depth, target: float):
     """Rounds of two independent halves (seeds 2r, 2r + 1) of PILOT_SAMPLES x 2^r samples, merged by their
     samples, until the mean's RMSE, rmse(a, b) / 2 of the merged halves (renderers/film.py), is at most
-    `target`, or ROUNDS have run. Returns the raw mean film, the depth, and the sampling record."""
-    sums, samples, rounds, depth = [0.0, 0.0], 0, [], None
+    `target`, or ROUNDS have run (the post step from the depth pass `depth`). Returns the raw mean film and
+    the sampling record."""
+    sums, samples, rounds = [0.0, 0.0], 0, []
     for r in range(ROUNDS):
         spp, begun = cycles_settings.PILOT_SAMPLES << r, time.perf_counter()
         for h in (0, 1):
-            raw, z = tracer.render(spp, 2 * r + h)
-            sums[h] = sums[h] + spp * raw
-            depth = z if depth is None else depth
+            sums[h] = sums[h] + spp * tracer.render(spp, 2 * r + h)
         samples += spp
         estimate = noise_of_mean(sums[0] / samples, sums[1] / samples, depth, desc)
         rounds.append({"spp": spp, "seeds": [2 * r, 2 * r + 1], "merged_rmse_estimate": estimate})
@@ -283,4 +293,4 @@ def until_noise(tracer: Tracer, desc: Scene, target: float):
         "samples": 2 * samples,  # a pixel, both halves, every round
         "rounds": rounds,
     }
-    return (sums[0] + sums[1]) / (2.0 * samples), depth, sampling
+    return (sums[0] + sums[1]) / (2.0 * samples), sampling

@@ -58,12 +58,13 @@ def sun_glowing(desc):
 
 
 def scenes(specular: bool, emission: bool):
-    """The shadows and whitted presets, shadows under an attenuated spot, and under a sun with k_i;
+    """The shadows and whitted presets, shadows under an attenuated spot, under a sun with k_i, in fog;
     `emission`: the ambient and k_i as given, else both off. Saturation (S11) none, so that each image is
     a linear estimate (a clamped mean is not the mean clamped)."""
     shadows, whitted = (with_options(presets.PRESETS[n].scene(SIZE), specular=specular) for n in ("shadows", "whitted"))
     found = {"shadows": shadows, "whitted": whitted, "spot-attenuated": spot_attenuated(shadows)}
     found["sun-glowing"] = sun_glowing(shadows)
+    found["fog"] = replace(shadows, fog=presets.PRESETS["fog"].scene(SIZE).fog)
     off = {} if emission else {"ambient": False, "intrinsic": False}
     return {name: with_options(desc, saturation="none", **off) for name, desc in found.items()}
 
@@ -93,10 +94,10 @@ def within_noise(desc):
     assert squared <= Z and abs(mean) <= Z, (squared, mean, e_m, e_c)
 
 
-@pytest.mark.parametrize("name", ["shadows", "whitted", "spot-attenuated", "sun-glowing"])
+@pytest.mark.parametrize("name", ["shadows", "whitted", "spot-attenuated", "sun-glowing", "fog"])
 def test_mitsuba_is_cycles_within_their_noise(bpy, name):
     """Matte spheres over the checkered ground (occluded ambient, the diffuse-ray rule), the mirror and the
-    glass (total internal reflection), an attenuated spot, a sun and k_i: the same expectation as `cycles`."""
+    glass, an attenuated spot, a sun and k_i, fog (S8) from the depth pass: the same expectation as `cycles`."""
     within_noise(scenes(specular=False, emission=True)[name])
 
 
@@ -126,9 +127,9 @@ def grazing(desc):
     return found
 
 
-@pytest.mark.parametrize("name", ["shadows", "whitted", "spot-attenuated", "sun-glowing"])
+@pytest.mark.parametrize("name", ["shadows", "whitted", "spot-attenuated", "sun-glowing", "fog"])
 def test_mitsuba_at_depth_0_is_whitted_at_depth_1_exactly(name):
-    """Shadows, the slides' Phong, f_at, Warn's spot and a sun through one ray per pixel centre: no noise
+    """Shadows, the slides' Phong, f_at, Warn's spot, a sun and fog through one ray per pixel centre: no noise
     at all (delta lights; no ambient and no k_i, which a glossy ray could see), so the float32 bound of
     `mitsuba-direct` holds but where a shadow ray grazes an occluder (`grazing`), and a silhouette may part
     EDGE_PIXELS pixels."""
