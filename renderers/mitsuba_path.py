@@ -218,9 +218,9 @@ class Tracer:
                 high = low + lobe.share if i + 1 < len(s.lobes) else 2.0  # the last takes the rounding's rest
                 pick = on & (pick_u >= low) & (pick_u < high)
                 low = high
-                if lobe.bsdf is not None:
+                if lobe.bsdf is not None:  # a failed draw (pdf 0) carries nothing, as in Mitsuba's integrators
                     bs, _ = lobe.bsdf.sample(self.ctx, si, u1, u2, pick)
-                    wo, smooth = dr.select(pick, bs.wo, wo), smooth | pick
+                    wo, smooth = dr.select(pick, bs.wo, wo), smooth | (pick & (bs.pdf > 0.0))
                     diffuse |= pick & (lobe.kind == "diffuse")
                     continue
                 if lobe.kind == "mirror":
