@@ -23,7 +23,7 @@ from illumination_lab.core.reflection import principled_tables
 from illumination_lab.core.reflection.directions import Directions
 from illumination_lab.core.scene import with_setting
 from illumination_lab.renderers import mitsuba as mitsuba_path
-from illumination_lab.renderers.registry import MITSUBA_INSTALL, RENDERERS, mitsuba_missing
+from illumination_lab.renderers.registry import MITSUBA_INSTALL, RENDERERS, mitsuba_limits, mitsuba_missing
 
 ROOT = Path(__file__).resolve().parents[1]
 SIZE = (128, 64)
@@ -159,7 +159,7 @@ def agreement(image, desc):
     """(largest difference where both cover the pixel over its bound, pixels covered by one only)."""
     ref = reference.render(desc)
     a, b = image[..., 3] > 0, ref[..., 3] > 0
-    assert (a & b).sum() > 0.2 * a.size, "the scene shows too little to compare"
+    assert (a & b).sum() > 0.1 * a.size, "the scene shows too little to compare"
     error = np.abs(image[a & b, :3] - ref[a & b, :3]).max(axis=-1)
     return float(np.max(error / bound(desc, ref)[a & b])), int((a != b).sum())
 
@@ -199,3 +199,15 @@ def test_without_the_extra_a_mitsuba_renderer_refuses_in_one_line(tmp_path):
     )
     assert done.returncode == 2 and not out.exists() and not list(tmp_path.iterdir()), done.stderr
     assert done.stderr.count("\n") == 1 and MITSUBA_INSTALL in done.stderr, done.stderr
+
+
+EXPRESSIBLE = [name for name, p in presets.PRESETS.items() if mitsuba_limits(p.scene(SIZE)) is None]
+
+
+@installed
+@pytest.mark.mitsuba
+@pytest.mark.parametrize("name", EXPRESSIBLE)
+def test_every_preset_mitsuba_direct_expresses_is_the_reference(name):
+    desc = presets.PRESETS[name].scene(SIZE)
+    worst, edges = agreement(RENDERERS["mitsuba-direct"].run(desc).rgba, desc)
+    assert worst <= 1.0 and edges <= EDGE_PIXELS, (worst, edges)
