@@ -4,6 +4,7 @@
     python samples/sheets.py terms [--preset fog]
     python samples/sheets.py sweep --sweep n=1,5,20,40,200 [--preset rgb]
     python samples/sheets.py models [--preset model-ladder]
+    python samples/sheets.py renderers [--preset NAME ...] [--renderers cycles,mitsuba]
     blender -b -P samples/sheets.py -- slides --out out
 
 Common options: --size W H, --out DIR (default out), --jobs N (default: the number of cores), --cache DIR
@@ -12,14 +13,16 @@ docs/dask.md; the default, local, renders them on this machine). A column is a r
 its options (spp, depth) after colons: cycles:spp=16:depth=2; on the models sheet each renderer is a row.
 --probe X Y prints the pixel inspector's numbers (core/probe.py) for every scene of the sheet and each
 cell's value there, and writes the lobe plot of that pixel as OUT/NAME-probe-X-Y-<row>.png (on the models
-sheet, one per model). Writes OUT/NAME.png, .exr, .json and .csv, and every render as
-OUT/renders/<row>-<renderer>.exr with its JSON scene record. Bad arguments: one line on stderr, exit code
-2, nothing written; so is a renderer that cannot render a row (say, EEVEE and a scene of two lights), a
-Dask scheduler that cannot be reached, and an output that cannot be written, checked before any work
-where it can be (--name is a file name in --out, no folder; a folder in the way; a folder that takes no
-file; a size the address-space limit leaves no room for), or else when it fails (a full disk). A cell that
-fails is marked on the sheet, which is still written, and the exit code is 1. SIGINT, SIGTERM or SIGHUP:
-one line, exit 128 + the signal's number (core/interrupt.py).
+sheet, one per model). The renderers sheet compares two renderers (default cycles,mitsuba) on the deck's
+presets both render, each row saying whether they compute the same image. Writes OUT/NAME.png, .exr,
+.json and .csv, and every render as OUT/renders/<row>-<renderer>.exr with its JSON scene record. Bad
+arguments: one line on stderr, exit code 2, nothing written; so is a renderer that cannot render a row
+(say, EEVEE and a scene of two lights), a Dask scheduler that cannot be reached, and an output that
+cannot be written, checked before any work where it can be (--name is a file name in --out, no folder; a
+folder in the way; a folder that takes no file; a size the address-space limit leaves no room for), or
+else when it fails (a full disk). A cell that fails is marked on the sheet, which is still written, and
+the exit code is 1. SIGINT, SIGTERM or SIGHUP: one line, exit 128 + the signal's number
+(core/interrupt.py).
 """
 
 from __future__ import annotations
@@ -42,7 +45,7 @@ from illumination_lab.core.scene import SceneError  # noqa: E402
 from illumination_lab.renderers.registry import OPTIONS, RENDERERS, conflict  # noqa: E402
 from illumination_lab.sheets import cells, executors, layout, plans  # noqa: E402
 
-SHEETS = ("slides", "terms", "sweep", "models")
+SHEETS = ("slides", "terms", "sweep", "models", "renderers")
 DEFAULT_PRESET = {"terms": "fog", "sweep": "rgb", "models": "model-ladder"}
 
 
@@ -54,9 +57,13 @@ class Parser(argparse.ArgumentParser):
 def arguments(argv: list[str]) -> argparse.Namespace:
     parser = Parser(description=__doc__.split("\n\n")[0])
     parser.add_argument(
-        "sheet", choices=SHEETS, help="slides: the slide deck; terms: term breakdown; sweep; models: the model ladder"
+        "sheet",
+        choices=SHEETS,
+        help="slides: the deck; terms: term breakdown; sweep; models: the model ladder; renderers: a pair",
     )
-    parser.add_argument("--preset", action="append", help="slides: these presets (default all); terms, sweep: one")
+    parser.add_argument(
+        "--preset", action="append", help="slides, renderers: these presets (default: the deck); others: one"
+    )
     parser.add_argument(
         "--renderers", help="comma-separated columns, NAME[:OPTION=N...]; the first is compared with each other one"
     )
@@ -81,7 +88,7 @@ def arguments(argv: list[str]) -> argparse.Namespace:
         parser.error(f"--probe {args.probe[0]} {args.probe[1]}: outside the {args.size[0]} x {args.size[1]} image")
     if (args.sweep is None) == (args.sheet == "sweep"):
         parser.error("--sweep KEY=V1,V2,... is needed by the sweep sheet and only by it")
-    if args.sheet != "slides" and args.preset and len(args.preset) > 1:
+    if args.sheet not in ("slides", "renderers") and args.preset and len(args.preset) > 1:
         parser.error(f"the {args.sheet} sheet takes one --preset, got {len(args.preset)}")
     for name in args.preset or []:
         if name not in presets.PRESETS:
@@ -118,10 +125,24 @@ def column(spec: str) -> plans.Column:
 
 def plan(args) -> plans.Plan:
     """The sheet's rows and columns, or a one-line error (exit 2)."""
-    specs = args.renderers.split(",") if args.renderers else plans.default_renderers(args.sheet, RENDERERS)
+    try:
+        given = args.renderers.split(",") if args.renderers else None
+        specs = given or plans.default_renderers(args.sheet, RENDERERS)
+    except ValueError as err:  # the renderers sheet's default pair, not here
+        Parser().error(str(err))
     cols, size = [column(spec) for spec in specs], tuple(args.size)
     if args.sheet == "slides":
         return plans.slide_deck(args.preset or list(presets.SLIDES), size, cols)
+    if args.sheet == "renderers":
+        version = cells.blender_version()  # from bpy's metadata: no bpy imported here
+        blender = tuple(int(x) for x in version.split(".")[:2]) if version else None
+        try:
+            p = plans.renderer_pair(args.preset or list(presets.SLIDES), size, cols, blender)
+        except ValueError as err:
+            Parser().error(str(err))
+        for note in p.notes:
+            print(note)
+        return p
     name = (args.preset or [DEFAULT_PRESET[args.sheet]])[0]
     if args.sheet == "terms":
         return plans.term_breakdown(name, size, cols)
@@ -399,6 +420,7 @@ def build(args, argv: list[str], p: plans.Plan, executor) -> int:
         "pairs": [list(pair) for pair in p.differences()],
         "rows": [
             {"id": row.id, "title": row.title, "preset": row.preset, "label": row.label, "varying": row.varying}
+            | ({"expectation": row.expectation} if row.expectation else {})
             for row in p.rows
         ],
         "cells": records,

@@ -4,6 +4,9 @@
 - `term_breakdown`: one scene with the model's terms switched on one at a time (ambient, + diffuse,
   + specular, + attenuation, + fog), so a difference column isolates what another renderer adds.
 - `sweep`: one preset with a material parameter set to each of several values on every material.
+- `renderer_pair`: one row per slide preset that two renderers can both render (the others named in the
+  footer with the reason), each row saying whether the two compute the same expectation: for each term,
+  whether each renderer's BSDF is the model's BRDF or an approximation of it (`Engine`).
 - `model_sheet`: one preset with every sphere's specular model set to each model of the ladder in turn
   (reflection.ladder: the models by the rungs they declare) at the width the closed-form maps
   give (core/reflection/translate.py): one column per model, one row per renderer, a difference column
@@ -26,7 +29,7 @@ from ..core.camera import view_vectors
 from ..core.illumination import light_vector
 from ..core.lobes import Lobe, matched_params
 from ..core.scene import Scene, with_setting
-from ..renderers.registry import stated_options
+from ..renderers.registry import RENDERERS, mitsuba_missing, stated_options
 from . import layout
 
 
@@ -48,6 +51,7 @@ class Row:
     label: str  # first label line of each cell: which scene, e.g. "T4 phong-n"
     varying: str  # last label line: what this row changes
     scene: Scene
+    expectation: str = ""  # the renderers sheet: whether its two renderers compute the same image, and why
     scenes: tuple[Scene, ...] = ()  # one per column, where the plan's columns are scenes (its `headers`)
     column: Column | None = None  # then the row's one renderer
 
@@ -131,6 +135,12 @@ def default_renderers(sheet: str, available) -> list[str]:
         return ["nodes", *(cycles or ["reference"])]
     if sheet == "slides":
         return ["nodes", "reference", *cycles]
+    if sheet == "renderers":  # Cycles against Mitsuba's path tracer, or a one-line refusal (ValueError)
+        if "mitsuba" not in available:
+            raise ValueError("the renderers sheet's default pair needs the renderer `mitsuba` (not registered)")
+        if mitsuba_missing():
+            raise ValueError(f"the renderers sheet's default pair cycles,mitsuba: {mitsuba_missing()}")
+        return ["cycles", "mitsuba"]
     return ["nodes", "reference"]
 
 
@@ -322,3 +332,107 @@ def model_sheet(name: str, resolution, columns: list[Column], desc: Scene | None
         pictures,
         cuts,
     )
+
+
+@dataclass(frozen=True)
+class Engine:
+    """What a renderer computes, as far as the renderers sheet says: whose BSDFs shade its terms (`bsdfs`:
+    "cycles", each model's Cycles counterpart, exact or the closest lobe; "mitsuba", each model's Mitsuba
+    BSDF, its own BRDF; "own", the model's formula itself) and the light transport it computes (`light`)."""
+
+    bsdfs: str
+    light: str
+
+
+LOCAL = "the local model (direct light, no shadows)"
+ENGINES = {
+    "reference": Engine("own", LOCAL),
+    "nodes": Engine("own", LOCAL),
+    "cycles-matched": Engine("cycles", LOCAL),
+    "mitsuba-direct": Engine("mitsuba", LOCAL),
+    "whitted": Engine("own", "S18's recursive ray tracing"),
+    "cycles-whitted": Engine("cycles", "S18's recursive ray tracing"),
+    "cycles": Engine("cycles", "path tracing (shadows, bounces)"),
+    "mitsuba": Engine("mitsuba", "path tracing (shadows, bounces)"),
+}
+
+
+def how_rendered(renderer: str, model: reflection.ReflectionModel, params: dict, blender) -> str | None:
+    """None where `renderer` shades `model`'s term at `params` with the model's own BRDF, else what it
+    renders instead, on Blender `blender` ((major, minor, ...), or None: any)."""
+    if ENGINES[renderer].bsdfs != "cycles":  # a model has a Mitsuba BSDF only where it is its BRDF
+        return None
+    c = model.counterpart
+    if c.is_exact(params, blender):
+        return None
+    if c.twin is None:
+        return c.note
+    name, twin = c.twin(params)
+    # A Glossy BSDF's Roughness input r is squared into the microfacet alpha (docs/conventions.md)
+    shown = {"alpha": twin["roughness"] ** 2} if "roughness" in twin else twin
+    return f"{name} " + ", ".join(f"{k} {v:.3g}" for k, v in shown.items())
+
+
+def expectation(desc: Scene, renderers: tuple[str, str], blender) -> tuple[bool, str]:
+    """(whether the two renderers compute the same expectation of `desc`, the sentence that says why): the
+    same light transport and, for every term on and each material's model there, both its own BRDF."""
+    a, b = renderers
+    if ENGINES[a].light != ENGINES[b].light:
+        return False, f"differs by design: {a} computes {ENGINES[a].light}, {b} {ENGINES[b].light}"
+    terms = {}  # model -> the distinct parameters of the materials using it on a term that is on
+    for ob in desc.objects:
+        m = desc.materials[ob.material]
+        for term in reflection.TERMS:
+            if getattr(desc.options, term):
+                model = reflection.MODELS[getattr(m, term)]
+                kept = terms.setdefault(model.name, [])
+                params = {q.key: m.params[q.key] for q in model.params}
+                if params not in kept:
+                    kept.append(params)
+    approximated = []
+    for name, kinds in terms.items():
+        model = reflection.MODELS[name]
+        said = {r: [how_rendered(r, model, params, blender) for params in kinds] for r in renderers}
+        if all(x is None for r in renderers for x in said[r]):
+            continue
+        values = "; ".join(", ".join(f"{k} {v:.4g}" for k, v in params.items()) for params in kinds)
+        parts = [
+            f"{r} renders it exactly"
+            if all(x is None for x in said[r])
+            else f"{r} approximates it by {'; '.join(x or 'itself' for x in said[r])}"
+            for r in renderers
+        ]
+        approximated.append(f"{name}{f' ({values})' if values else ''}: {', '.join(parts)}")
+    if approximated:
+        return False, "differs by design: " + ". ".join(approximated)
+    return True, "same BRDF: differences are noise"
+
+
+def renderer_pair(names: list[str], resolution, columns: list[Column], blender=None) -> Plan:
+    """The presets `names` that both renderers of `columns` can render, a row each, with the difference of
+    the second against the first; the rows left out, and each differing row's reason, in the footer. Raises
+    ValueError for a pair other than two renderers the sheet knows (ENGINES), or no row left."""
+    pair = tuple(c.renderer for c in columns)
+    unknown = [r for r in pair if r not in ENGINES]
+    if len(pair) != 2 or unknown:
+        given = ",".join(pair) or "none"
+        raise ValueError(f"the renderers sheet compares two of {', '.join(ENGINES)}; got {given}")
+    rows, left_out, notes = [], [], []
+    for name in names:
+        p = presets.get(name)
+        desc = p.scene(resolution)
+        reasons = [f"{r}: {why}" for r in pair if (why := RENDERERS[r].cannot_render(desc))]
+        if reasons:
+            left_out.append(f"{name} ({'; '.join(reasons)})")
+            continue
+        same, why = expectation(desc, pair, blender)
+        verdict = "same BRDF: differences are noise" if same else "differs by design"
+        rows.append(Row(name, p.slide, name, f"{p.slide} {name}", verdict, desc, expectation=why))
+        if not same:
+            notes.append(f"{name}: {why}.")
+    if not rows:
+        raise ValueError(f"no preset that both {pair[0]} and {pair[1]} render: {'; '.join(left_out)}")
+    if left_out:
+        notes.append(f"Left out, as {' or '.join(pair)} cannot render them: {'; '.join(left_out)}.")
+    title = f"Illumination Lab: {pair[1]} against {pair[0]}, each at the preset's stated RMSE"
+    return Plan(f"renderers-{pair[0]}-{pair[1]}", title, rows, list(columns), notes)
