@@ -137,7 +137,7 @@ def default_renderers(sheet: str, available) -> list[str]:
         return ["nodes", "reference", *cycles]
     if sheet == "renderers":  # Cycles against Mitsuba's path tracer, or a one-line refusal (ValueError)
         if "mitsuba" not in available:
-            raise ValueError("the renderers sheet's default pair needs the renderer `mitsuba` (not registered)")
+            raise ValueError("the default pair cycles,mitsuba needs the renderer `mitsuba` (not registered)")
         if mitsuba_missing():
             raise ValueError(f"the renderers sheet's default pair cycles,mitsuba: {mitsuba_missing()}")
         return ["cycles", "mitsuba"]

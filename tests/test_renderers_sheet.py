@@ -1,0 +1,122 @@
+"""The renderers sheet (sheets/plans.py renderer_pair, docs/sheets.md): its rows are the deck's presets
+both renderers render, in the deck's order, the others named with their reasons; each row says whether
+the two compute the same expectation, from the reflection models' counterparts; its default pair is
+refused in one line where Mitsuba's path tracer is not there."""
+
+import math
+import sys
+from dataclasses import replace
+
+import pytest
+
+import sheets
+from illumination_lab.core import presets
+from illumination_lab.core.scene import with_setting
+from illumination_lab.renderers.registry import MITSUBA_INSTALL, RENDERERS, Renderer, mitsuba_missing
+from illumination_lab.sheets import plans
+
+SIZE = (64, 32)
+LOCAL = [plans.Column("cycles-matched"), plans.Column("mitsuba-direct")]
+
+
+def no_planes(desc):
+    """A renderer's limits for the test: no plane (the deck's grounds: shadows, whitted, antialias)."""
+    return "planes refused" if any(ob.shape == "plane" for ob in desc.objects) else None
+
+
+def test_rows_are_the_deck_presets_both_render_in_order_the_others_named(monkeypatch):
+    refusing = replace(RENDERERS["mitsuba-direct"], cannot_render=no_planes)
+    monkeypatch.setitem(RENDERERS, "mitsuba-direct", refusing)
+    plan = plans.renderer_pair(list(presets.SLIDES), SIZE, LOCAL)
+    grounded = {"shadows", "whitted", "antialias"}  # the deck's scenes over a ground (S16, F5, F6)
+    assert [r.id for r in plan.rows] == [name for name in presets.SLIDES if name not in grounded]
+    left = plan.notes[-1]
+    assert left.startswith("Left out")
+    assert all(f"{n} (mitsuba-direct: planes refused)" in left for n in grounded)
+    assert plan.width == 2 and plan.differences() == ((0, 1),)
+    whitted = plans.renderer_pair(["whitted"], SIZE, [LOCAL[0], plans.Column("reference")])
+    stated = presets.get("whitted").cycles_rmse
+    assert whitted.cell(0, 0)[1].options == (("rmse", stated),)  # at its stated RMSE
+    with pytest.raises(ValueError, match="no preset that both"):
+        plans.renderer_pair(sorted(grounded), SIZE, LOCAL)
+    for columns in (LOCAL[:1], [*LOCAL, plans.Column("reference")], [LOCAL[0], plans.Column("eevee")]):
+        with pytest.raises(ValueError, match="compares two of"):
+            plans.renderer_pair(["phong-n"], SIZE, columns)
+
+
+def alpha(n: float) -> float:
+    """The Beckmann alpha Cycles' Glossy BSDF gets for Phong's (R.V)^n, derived here from the highlight's
+    half-maximum (core/reflection/translate.py's docstring): (R.V)^n halves at cos(delta) = 2^(-1/n) and
+    (N.H)^n' at delta / 2, so n' = -2 ln 2 / ln((1 + 2^(-1/n)) / 2); Walter et al. 2007: alpha =
+    sqrt(2 / (n' + 2))."""
+    blinn = -2.0 * math.log(2.0) / math.log((1.0 + 2.0 ** (-1.0 / n)) / 2.0)
+    return math.sqrt(2.0 / (blinn + 2.0))
+
+
+def test_each_row_says_whether_the_pair_computes_the_same_image_from_the_models():
+    pair = ("cycles-matched", "mitsuba-direct")
+    same, why = plans.expectation(presets.get("diffuse-kd").scene(SIZE), pair, (5, 0))
+    assert same and why == "same BRDF: differences are noise"  # Lambert: Cycles' Diffuse BSDF is its BRDF
+    same, why = plans.expectation(presets.get("phong-n").scene(SIZE), pair, (5, 0))  # T4: n = 20, 5, 40
+    assert not same and why.startswith("differs by design: phong (n 20; n 5; n 40): cycles-matched")
+    assert f"approximates it by beckmann alpha {alpha(20.0):.3g}; " in why
+    assert all(f"beckmann alpha {alpha(n):.3g}" in why for n in (20.0, 5.0, 40.0))
+    assert why.endswith("mitsuba-direct renders it exactly")
+    unlit = presets.get("phong-n").scene(SIZE)
+    unlit.options.specular = False  # Phong's term off: only Lambert left
+    assert plans.expectation(unlit, pair, (5, 0))[0]
+    # Oren-Nayar as Cycles computes it: its closure is Blender 5.0's (Counterpart.blender)
+    cycles_on = with_setting(presets.get("diffuse-kd").scene(SIZE), "*", "diffuse", "oren-nayar-cycles")
+    assert plans.expectation(cycles_on, ("cycles-matched", "reference"), (5, 0))[0]
+    same, why = plans.expectation(cycles_on, ("cycles-matched", "reference"), (4, 2))
+    assert not same and "oren-nayar-cycles" in why and "reference renders it exactly" in why
+    matte = presets.get("diffuse-kd").scene(SIZE)
+    same, why = plans.expectation(matte, ("cycles", "mitsuba-direct"), (5, 0))
+    assert not same and "cycles computes path tracing" in why  # the same BRDF, not the same light transport
+
+
+def test_the_sheet_states_each_row_and_lists_the_rows_left_out(monkeypatch):
+    refusing = replace(RENDERERS["mitsuba-direct"], cannot_render=no_planes)
+    monkeypatch.setitem(RENDERERS, "mitsuba-direct", refusing)
+    plan = plans.renderer_pair(["diffuse-kd", "phong-n", "shadows"], SIZE, LOCAL, (5, 0))
+    assert [(r.id, r.varying) for r in plan.rows] == [
+        ("diffuse-kd", "same BRDF: differences are noise"),
+        ("phong-n", "differs by design"),
+    ]
+    assert plan.notes[0] == f"phong-n: {plan.rows[1].expectation}." and plan.notes[1].startswith("Left out")
+
+
+def hide_mitsuba(monkeypatch):
+    monkeypatch.setitem(sys.modules, "mitsuba", None)  # find_spec raises for it: as if not installed
+    assert mitsuba_missing() == MITSUBA_INSTALL
+
+
+def test_the_default_pair_is_refused_in_one_line_without_mitsuba(monkeypatch, tmp_path, capsys):
+    hide_mitsuba(monkeypatch)
+    monkeypatch.delitem(RENDERERS, "mitsuba", raising=False)
+    with pytest.raises(ValueError, match="`mitsuba`"):
+        plans.default_renderers("renderers", RENDERERS)
+    path_tracer = Renderer("mitsuba", "Mitsuba 3 path tracing", RENDERERS["mitsuba-direct"].run, False)
+    monkeypatch.setitem(RENDERERS, "mitsuba", path_tracer)
+    with pytest.raises(ValueError, match="make mitsuba"):
+        plans.default_renderers("renderers", RENDERERS)
+    with pytest.raises(SystemExit) as done:
+        sheets.main(["renderers", "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert done.value.code == 2 and err.count("\n") == 1 and "`make mitsuba`" in err, err
+    assert not (tmp_path / "out").exists()
+
+
+installed = pytest.mark.skipif(
+    mitsuba_missing() is not None, reason="Mitsuba is not installed (an optional extra): `make test-mitsuba`"
+)
+
+
+@installed
+@pytest.mark.mitsuba
+def test_mitsuba_leaves_out_the_polygon_sphere_and_models_it_has_no_bsdf_for():
+    plan = plans.renderer_pair(["phong-n", "shading", "ggx-vs-beckmann"], SIZE, LOCAL, (5, 0))
+    assert [r.id for r in plan.rows] == ["phong-n"]
+    left = plan.notes[-1]  # F4's 12 x 6 polygon sphere is a mesh; Beckmann's Mitsuba lobe is not its BRDF
+    assert "shading (mitsuba-direct: objects[0] is a mesh" in left
+    assert "ggx-vs-beckmann (mitsuba-direct:" in left
