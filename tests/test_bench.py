@@ -12,7 +12,8 @@ from pathlib import Path
 
 import pytest
 
-from bench import config, plans, plot, profiling, time_to_error
+from bench import config, markdown, plans, plot, profiling, renderers, time_to_error
+from bench.timing import Timing
 from illumination_lab.core import reflection
 from illumination_lab.renderers.registry import RENDERERS
 
@@ -45,6 +46,46 @@ def test_time_to_error_interpolates_in_log_log_and_extrapolates_past_the_search(
     level = [{"spp": 1, "rmse": 0.1, "wall_s": 1.0}, {"spp": 2, "rmse": 0.1, "wall_s": 2.0}]
     flat = time_to_error.crossing(level, 0.01)
     assert flat["seconds"] is None and not flat["reached"]
+
+
+def test_time_to_error_rows_read_each_cycles_series_and_its_stop_by_noise():
+    series = [
+        {**p, "path": "cycles", "preset": "shadows", "size": "64x64", "tte_series": True}
+        for p in power_law([16, 64, 256])
+    ]
+    stopped = {"path": "cycles", "size": "64x64", "settings": "stopped by noise", "rmse_target": config.TARGETS[0]}
+    stopped |= {"wall_s": 9.0, "rmse": 0.0098, "rmse_estimate": 0.0097, "spp": 95.0, "rounds": 2, "bias": 0.0}
+    rows = time_to_error.rows([*series, {**stopped, "bias_se": 0.5}, {"path": "nodes", "size": "64x64"}])
+    assert [(r["path"], r["preset"], r["size"], r["target_rmse"]) for r in rows] == [
+        ("cycles", "shadows", "64x64", t) for t in config.TARGETS
+    ]
+    assert rows[0]["derived"]["spp"] == pytest.approx(100.0) and rows[1]["derived"]["spp"] == pytest.approx(400.0)
+    assert rows[0]["stopped_by_noise"]["spp"] == 95.0 and rows[1]["stopped_by_noise"] is None
+
+
+class Sampled:
+    """A render stopped by noise, as renderers/cycles.py records one: its samples and estimate."""
+
+    def __init__(self, spp: float, estimate: float):
+        sampling = {"samples_mean": spp, "rmse_estimate": estimate, "reached": estimate <= 0.01, "rounds": [{}, {}]}
+        self.settings = {"engine": "test", "sampling": sampling}
+
+
+def test_renderer_rows_give_each_time_and_samples_and_mitsuba_over_cycles():
+    def took(wall: float):
+        return Timing(runs=1, build=0.0, render=wall, wall=wall, wall_runs=[wall], phases={}, baseline=0.5)
+
+    # Cycles: 80 samples in 4 s; Mitsuba: 160 samples in 2 s, so 0.5 the time, 2 the samples, 1/4 a sample
+    sides = {"cycles": renderers.side(Sampled(80.0, 0.0098), took(4.0))}
+    sides["mitsuba"] = renderers.side(Sampled(160.0, 0.0095), took(2.0))
+    r = renderers.row("shadows", 64, 0.01, sides)
+    assert (r["time_ratio"], r["spp_ratio"], r["per_sample_ratio"]) == (0.5, 2.0, 0.25)
+    assert r["cycles"]["wall_ratio"] == 8.0 and r["cycles"]["rounds"] == 2 and r["size"] == "64x64"
+    lines = markdown.renderers([r])
+    assert "| shadows | 64x64 | 0.01 | 4.00 s, 80 spp; it said 9.80e-03 | 2.00 s, 160 spp; it said 9.50e-03 |" in (
+        "\n".join(lines)
+    )
+    assert lines[-1].endswith("| 0.50 | 2.00 | 0.25 |") and markdown.renderers([]) == []
 
 
 def test_pareto_front_keeps_only_points_nothing_beats_on_time_and_error():
@@ -88,7 +129,7 @@ def finite(x) -> bool:
 
 def test_quick_harness_on_a_tiny_configuration_writes_outputs_that_parse(bpy, tmp_path):
     cmd = [sys.executable, str(SCRIPT), "--quick", "--sizes", "32", "24", "--runs", "1", "--max-spp", "2"]
-    cmd += ["--paths", "nodes,cycles,whitted,models", "--memory-renders", "3", "--out", str(tmp_path)]
+    cmd += ["--paths", "nodes,cycles,whitted,models,renderers", "--memory-renders", "3", "--out", str(tmp_path)]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
     report = json.loads((tmp_path / "bench.json").read_text())
@@ -111,8 +152,9 @@ def test_quick_harness_on_a_tiny_configuration_writes_outputs_that_parse(bpy, tm
     tte = report["time_to_error"]
     assert [(r["path"], r["target_rmse"]) for r in tte] == [("cycles", t) for t in config.TARGETS]
     for r in tte:
-        for side in ("derived", "defaults"):
-            assert r[side]["seconds"] is None or (finite(r[side]["seconds"]) and r[side]["seconds"] > 0.0)
+        assert r["derived"]["seconds"] is None or (finite(r["derived"]["seconds"]) and r["derived"]["seconds"] > 0.0)
+        stopped = r["stopped_by_noise"]  # the shipped renderer, stopped by noise at the first target only
+        assert finite(stopped["wall_s"]) if r["target_rmse"] == config.TARGETS[0] else stopped is None
     # A row per reflection model at the first size; Cycles beside the exact counterparts, on the model's own
     # points as exact as the node path (the float32 bound: about 1e-5 near the highlights' peaks).
     rows = {r["model"]: r for r in report["models"]}
@@ -131,7 +173,10 @@ def test_quick_harness_on_a_tiny_configuration_writes_outputs_that_parse(bpy, tm
     assert len(sweeps) == 2
     for s in sweeps:
         assert s["rss_start_kib"] > 0 and s["peak_hwm_kib"] >= s["rss_end_kib"] > 0 and finite(s["growth_pct"])
-    assert {t["target"].split(" ")[0] for t in report["targets"]} >= {"derived", "memory"}
+    named = [t["target"] for t in report["targets"]]
+    assert any(t.startswith("the shipped renderer") for t in named) and any(t.startswith("memory") for t in named)
+    if "mitsuba" not in RENDERERS:  # the renderers study, one line where Mitsuba's path tracer is not there
+        assert report["skipped"] == [{"path": "renderers", "size": "32x32", "reason": renderers.missing()}]
     with (tmp_path / "points.csv").open() as f:
         rows = list(csv.DictReader(f))
     assert len(rows) == len(points)

@@ -8,6 +8,7 @@ per concern:
 - timing, profiling: medians of interleaved runs; where Cycles' render time goes;
 - plans, cycles_plans: a plan per render path (cycles_plans: the three Cycles paths);
 - time_to_error: the samples and time each Cycles path needs to reach the targets;
+- renderers: Mitsuba against Cycles, each stopped by noise at RMSE 0.01 (issue 25);
 - memory: the memory sweep, in a fresh process;
 - live: the live edits' latency and the command line's fixed costs (issue 24);
 - report, markdown, plot: bench.json and points.csv, bench.md, error_vs_time.png;

@@ -22,7 +22,7 @@ from illumination_lab.renderers.result import Result
 from illumination_lab.sheets import cells, executors
 
 from .config import WHITTED_DEPTH, Config
-from .cycles_plans import CYCLES_PATHS, KINDS
+from .cycles_plans import CYCLES_PATHS
 from .scenes import scene
 from .study import Bench
 
@@ -38,7 +38,7 @@ def halves(cfg: Config, paths: tuple[str, ...]) -> list[tuple]:
         for name in CYCLES_PATHS:
             if name in here and name in plan.converged:
                 preset = cfg.presets[CYCLES_PATHS[name].preset_key]
-                out += [(name, kind, preset, plan.size, plan.converged[name], s) for kind in KINDS for s in SEEDS]
+                out += [(name, "derived", preset, plan.size, plan.converged[name], s) for s in SEEDS]
         if {"whitted", "cycles-whitted"} & set(here) and "whitted" in plan.converged:
             preset, spp = cfg.presets["whitted"], plan.converged["whitted"]
             out += [("whitted", "stratified", preset, plan.size, spp, s) for s in SEEDS]
@@ -54,7 +54,7 @@ def render_half(path: str, settings: str, preset: str, size: int, spp: int, seed
         rgba = whitted.render(desc, WHITTED_DEPTH, spp, "stratified", seed)[0]
     else:
         with cells.quiet():
-            rgba = CYCLES_PATHS[path].render(desc, settings, spp, seed).rgba
+            rgba = CYCLES_PATHS[path].render(desc, spp, seed).rgba
     return rgba, time.perf_counter() - start
 
 

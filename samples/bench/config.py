@@ -5,8 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 TARGETS = (0.01, 0.005)  # RMSE levels of the time-to-error study
-STUDIES = ("models", "live", "command-line")  # beyond the renderers: the reflection models' costs (models.py),
-# the live edits and the command line's fixed costs (live.py)
+STUDIES = ("models", "live", "command-line", "renderers")  # beyond the renderers: the reflection models' costs
+# (models.py), the live edits and the command line's fixed costs (live.py), Mitsuba against Cycles (renderers.py)
 PATH_ORDER = (  # every registered renderer has a plan, and so has each study (plans.PLANS; tests/test_bench.py)
     "reference",
     "nodes",
@@ -51,6 +51,8 @@ class Config:
     sweep_renders: int  # renders of the command-line study's sweep in one process...
     command_line_runs: int  # ...and its rounds (each starts four processes)
     plans: tuple[SizePlan, ...]
+    renderer_rmse: float  # where the renderers study stops each renderer by noise (renderers.py)...
+    renderer_runs: int  # ...and its rounds: a render at 0.01 takes minutes
     presets: dict[str, str] = field(
         default_factory=lambda: {"local": "rgb", "shadows": "shadows", "whitted": "whitted"}
     )
@@ -66,6 +68,8 @@ FULL = Config(
     memory_size=256,
     sweep_renders=4,
     command_line_runs=5,
+    renderer_rmse=TARGETS[0],
+    renderer_runs=1,
     plans=(
         SizePlan(
             256,
@@ -101,6 +105,8 @@ QUICK = Config(
     memory_size=48,
     sweep_renders=2,
     command_line_runs=1,
+    renderer_rmse=0.05,  # 1 / 25 of the samples of 0.01: seconds at 64 x 64
+    renderer_runs=1,
     plans=(
         SizePlan(
             64,

@@ -42,17 +42,6 @@ def tte_cell(c: dict) -> str:
     return f"{c['spp']:.0f} spp, {c['seconds']:.2f} s"
 
 
-def shipped_cell(r: dict) -> str:
-    c, bias = r["defaults_vs_shipped"], r["defaults_vs_shipped"].get("bias")
-    if c["seconds"] is None and bias is not None and bias >= r["target_rmse"]:
-        return f"never: the converged images differ by {bias:.3g}"
-    return tte_cell(c)
-
-
-def speedup_cell(r: dict) -> str:
-    return "-" if r["speedup"] is None else f"{'~' if r['speedup_extrapolated'] else ''}{r['speedup']:.2f}"
-
-
 def header(report: dict) -> list[str]:
     m, cfg = report["machine"], report["config"]
     v = m["versions"]
@@ -136,79 +125,72 @@ def stopped_cell(r: dict) -> str:
 
 
 def tte_row(r: dict) -> list:
-    speedup = r.get("speedup_stopped")
-    return [
-        r["path"],
-        r["preset"],
-        r["size"],
-        r["target_rmse"],
-        tte_cell(r["derived"]),
-        tte_cell(r["defaults"]),
-        speedup_cell(r),
-        shipped_cell(r),
-        stopped_cell(r),
-        "-" if speedup is None else f"{speedup:.2f}",
-    ]
+    return [r["path"], r["preset"], r["size"], r["target_rmse"], tte_cell(r["derived"]), stopped_cell(r)]
 
 
 def time_to_error(report: dict) -> list[str]:
-    title = "Time to error (Cycles paths, derived settings against Cycles defaults)"
+    title = "Time to error (Cycles paths)"
     intro = (
-        "Errors against a converged render of the same path and settings, its own noise removed in quadrature;"
-        " samples doubled (both settings in the same rounds) until below 0.005 or a point would pass"
-        f" {report['config']['max_point_seconds']:.0f} s; time interpolated in log-log."
+        "Errors against a converged render of the same path, its own noise removed in quadrature; samples"
+        " doubled until below 0.005 or a point would pass"
+        f" {report['config']['max_point_seconds']:.0f} s; time interpolated in log-log.",
     )
-    header = ["path", "preset", "size", "RMSE target", "derived: spp, time", "defaults: spp, time"]
-    header += ["defaults / derived", "defaults against the derived converged image"]
-    header += ["as shipped, stopped by noise at the target: time, samples, RMSE, bias", "defaults / stopped by noise"]
-    return section(title, intro) + table(header, map(tte_row, report["time_to_error"]))
+    header = ["path", "preset", "size", "RMSE target", "spp, time"]
+    header.append("as shipped, stopped by noise at the target: time, samples, RMSE, bias")
+    return section(title, *intro) + table(header, map(tte_row, report["time_to_error"]))
 
 
-def profile_rows(path: str, size: str, by_spp: dict) -> list[list]:
-    """The rows of one path and size at the most samples both settings reached (none if they share none)."""
-    both = [spp for spp, s in by_spp.items() if {"derived", "defaults"} <= s.keys()]
-    if not both:
+def renderer_cell(c: dict) -> str:
+    reached = "" if c["reached"] else " (not reached)"
+    return f"{c['wall_s']:.2f} s, {c['spp']:.0f} spp; it said {c['rmse_estimate']:.2e}{reached}"
+
+
+def renderers(rows: list[dict]) -> list[str]:
+    """Cycles and Mitsuba, each stopped by noise at the target (samples/bench/renderers.py)."""
+    if not rows:
         return []
-    spp = max(both)
-    d, f = by_spp[spp]["derived"], by_spp[spp]["defaults"]
-    per = {k: p["phases"].get("sampling", 0.0) / spp for k, p in (("derived", d), ("defaults", f))}
-    rows = []
-    for name, p in (("derived", d), ("defaults", f)):
-        ratios = ""
-        if name == "defaults" and per["derived"] > 0 and d["rmse"]:
-            ratios = f"{per['defaults'] / per['derived']:.2f}, {(f['rmse'] / d['rmse']) ** 2:.2f}"
-        rows.append(
-            [
-                path,
-                size,
-                spp,
-                name,
-                f"{p['render_s']:.3f} s",
-                f"{sum(p['phases'].get(k, 0.0) for k in SETUP):.3f} s",
-                f"{p['phases'].get('sampling', 0.0):.3f} s",
-                f"{1000 * per[name]:.1f} ms",
-                fmt(p["rmse"], ".2e"),
-                ratios,
-            ]
-        )
-    return rows
+    intro = (
+        f"`cycles` and `mitsuba`, both path tracers at depth {rows[0]['depth']}, each stopped by noise at the"
+        " target: where its own estimate of its RMSE against its own expectation (two independent halves) reaches"
+        " it, so each is unbiased and neither is measured against the other (their images differ by design where"
+        " a model's Cycles counterpart is not its BRDF: the renderers sheet). Both timed in the same rounds.",
+    )
+    header = ["preset", "size", "RMSE target", "cycles: time, samples", "mitsuba: time, samples"]
+    header += ["mitsuba / cycles: time", "samples", "time a sample"]
+    ratios = ("time_ratio", "spp_ratio", "per_sample_ratio")
+    out = [
+        [r["preset"], r["size"], r["target_rmse"], *(renderer_cell(r[n]) for n in ("cycles", "mitsuba"))]
+        + [f"{r[k]:.2f}" for k in ratios]
+        for r in rows
+    ]
+    return section("Time to error, renderer against renderer", *intro) + table(header, out)
+
+
+def profile_row(p: dict) -> list:
+    return [
+        p["path"],
+        p["size"],
+        p["spp"],
+        f"{p['render_s']:.3f} s",
+        f"{sum(p['phases'].get(k, 0.0) for k in SETUP):.3f} s",
+        f"{p['phases'].get('sampling', 0.0):.3f} s",
+        f"{1000 * p['phases'].get('sampling', 0.0) / p['spp']:.1f} ms",
+        fmt(p["rmse"], ".2e"),
+    ]
 
 
 def cycles_profile(points: list[dict]) -> list[str]:
-    """Where each Cycles path's time goes at the most samples both settings reached: the cost of a
-    sample, and the error at equal samples (the samples to a target scale as RMSE^2)."""
-    series = {}
+    """Where each Cycles path's time goes at the most samples its search reached: the cost of a sample."""
+    last = {}
     for p in points:
-        if p.get("tte_series") and not p.get("denoise"):
-            series.setdefault((p["path"], p["size"]), {}).setdefault(p["spp"], {})[p["settings"]] = p
+        if p.get("tte_series") and p["spp"] >= last.get((p["path"], p["size"]), {"spp": 0})["spp"]:
+            last[p["path"], p["size"]] = p
     intro = (
-        "Where the time goes at the most samples both settings reached (median per run, from Cycles' progress"
+        "Where the time goes at the most samples the search reached (median per run, from Cycles' progress"
         " messages; set-up is sync, scene update, shaders, kernels and BVH):"
     )
-    header = ["path", "size", "spp", "settings", "render", "set-up", "sampling", "per sample", "RMSE"]
-    header.append("defaults / derived: time per sample, RMSE^2 at equal spp")
-    rows = [r for (path, size), by_spp in series.items() for r in profile_rows(path, size, by_spp)]
-    return ["", intro, "", *table(header, rows)]
+    header = ["path", "size", "spp", "render", "set-up", "sampling", "per sample", "RMSE"]
+    return ["", intro, "", *table(header, map(profile_row, last.values()))]
 
 
 def converged_row(c: dict) -> list:
@@ -218,13 +200,12 @@ def converged_row(c: dict) -> list:
         c["size"],
         f"{c['halves']} x {c['spp']}",
         fmt(c["noise_rmse"], ".1e"),
-        fmt(c["bias_rmse_vs_derived"], ".1e"),
         f"{c['seconds']:.1f} s",
     ]
 
 
 def converged(rows: list[dict]) -> list[str]:
-    header = ["path", "settings", "size", "samples", "noise of the reference (RMSE)", "RMSE against the derived one"]
+    header = ["path", "settings", "size", "samples", "noise of the reference (RMSE)"]
     return section("Converged references") + table([*header, "time"], map(converged_row, rows))
 
 
@@ -392,7 +373,7 @@ def every_point(points: list[dict]) -> list[str]:
 def markdown(report: dict) -> str:
     nodes = [p for p in report["points"] if p["path"] == "nodes" and p.get("graphs") != "live"]
     lines = header(report)
-    lines += node_path(nodes) + tessellation(nodes) + time_to_error(report)
+    lines += node_path(nodes) + tessellation(nodes) + time_to_error(report) + renderers(report.get("renderers") or [])
     lines += cycles_profile(report["points"]) + converged(report["converged"]) + memory(report.get("memory"))
     lines += models(report.get("models") or [])
     lines += live(report.get("live") or []) + command_line(report.get("command_line") or [])

@@ -38,18 +38,14 @@ def datablocks(bpy) -> dict[str, int]:
 
 
 def sweeps(size: int) -> dict[str, list[Callable]]:
-    """The two sweeps' knobs, a render each: the node path over tessellations, Cycles over spp and settings."""
+    """The two sweeps' knobs, a render each: the node path over tessellations, Cycles over spp."""
     cycles = CYCLES_PATHS["cycles"]
     return {
         "nodes, segments 64/128/256": [
             lambda seg=seg: RENDERERS["nodes"].run(tessellated(scene("rgb", size), seg), spheres="tessellated")
             for seg in (64, 128, 256)
         ],
-        "cycles, spp 1/2/4, derived/defaults": [
-            lambda spp=spp, kind=kind: cycles.render(scene("shadows", size), kind, spp)
-            for spp in (1, 2, 4)
-            for kind in ("derived", "defaults")
-        ],
+        "cycles, spp 1/2/4": [lambda spp=spp: cycles.render(scene("shadows", size), spp) for spp in (1, 2, 4)],
     }
 
 

@@ -17,6 +17,7 @@ from .cycles_plans import CYCLES_PATHS, plan_cycles
 from .live import plan_command_line, plan_live
 from .models import plan_models
 from .references import Converged
+from .renderers import plan_renderers
 from .scenes import scene, tessellated
 from .study import Bench
 from .timing import timed
@@ -159,4 +160,5 @@ PLANS: dict[str, Callable[[Bench, SizePlan], None]] = {
     "models": plan_models,
     "live": plan_live,
     "command-line": plan_command_line,
+    "renderers": plan_renderers,
 }

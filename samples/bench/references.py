@@ -83,8 +83,8 @@ class References:
         """A converged half rendered on a cluster, or None: render it here."""
         return self.prefetched.get((path, settings, size, spp, seed))
 
-    def add(self, path: str, settings: str, size: int, conv: Converged, bias: float | None = None) -> Converged:
-        """Record `conv` in the converged table (`bias`: its RMSE against the derived settings' image)."""
+    def add(self, path: str, settings: str, size: int, conv: Converged) -> Converged:
+        """Record `conv` in the converged table."""
         self.converged.append(
             {
                 "path": path,
@@ -94,7 +94,6 @@ class References:
                 "halves": conv.halves,
                 "noise_rmse": conv.noise,
                 "seconds": conv.seconds,
-                "bias_rmse_vs_derived": bias,
             }
         )
         return conv

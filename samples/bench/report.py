@@ -24,7 +24,7 @@ CSV_FIELDS = (
     "path", "curve", "preset", "size", "segments", "spheres", "spp", "settings", "denoise", "depth", "engine", "graphs",
     "runs",
     "build_s", "render_s", "wall_s", "wall_min_s", "wall_max_s", "baseline_s", "wall_ratio", "render_ratio",
-    "reference", "ref_noise", "rmse_raw", "rmse", "max_abs", "psnr", "rmse_vs_shipped", "local_reference",
+    "reference", "ref_noise", "rmse_raw", "rmse", "max_abs", "psnr", "local_reference",
     "rmse_local", "max_abs_local",
 )  # fmt: skip
 
@@ -53,6 +53,7 @@ def new(command: str, cfg: Config, b: Bench, load_start: list[float] | None) -> 
         "models": b.models,
         "live": b.live,
         "command_line": b.command_line,
+        "renderers": b.renderers,
         "memory": None,
     }
 
@@ -98,26 +99,18 @@ def verdict(target: str, value: float | None, met: bool | None, text: str) -> di
 
 
 def speed_targets(report: dict) -> list[dict]:
+    """The shipped `cycles` stopped by noise at RMSE 0.01 on `shadows`: unbiased against its converged image."""
     out = []
     for r in report["time_to_error"]:
-        if r["path"] == "cycles" and r["target_rmse"] == TARGETS[0]:
-            s = r["speedup"]
+        stopped = r.get("stopped_by_noise")
+        if r["path"] == "cycles" and r["target_rmse"] == TARGETS[0] and stopped is not None:
+            unbiased = abs(stopped["bias_se"]) < 4.0 and stopped["rmse"] <= 1.1 * TARGETS[0]
             text = (
-                f"cycles on `{r['preset']}` {r['size']}: defaults / derived time to RMSE 0.01 = "
-                f"{markdown.speedup_cell(r)} (derived {markdown.tte_cell(r['derived'])}; "
-                f"defaults {markdown.tte_cell(r['defaults'])}; target >= 3)"
+                f"cycles on `{r['preset']}` {r['size']} as shipped, stopped by noise at RMSE 0.01: "
+                f"{markdown.stopped_cell(r)} (target: within 10 % of 0.01, bias within 4 standard errors)"
             )
-            target = "derived settings reach RMSE 0.01 at least 3x faster than Cycles defaults (shadows)"
-            out.append(verdict(target, s, None if s is None else s >= 3.0, text))
-            stopped, s = r.get("stopped_by_noise"), r.get("speedup_stopped")
-            if stopped is not None:
-                unbiased = abs(stopped["bias_se"]) < 4.0 and stopped["rmse"] <= 1.1 * TARGETS[0]
-                text = (
-                    f"cycles on `{r['preset']}` {r['size']} as shipped, stopped by noise at RMSE 0.01: "
-                    f"{markdown.stopped_cell(r)}; defaults / it = {'-' if s is None else f'{s:.2f}'} (target >= 3)"
-                )
-                target = "the shipped renderer (stopped by noise) reaches RMSE 0.01 unbiased, 3x faster than defaults"
-                out.append(verdict(target, s, None if s is None else s >= 3.0 and unbiased, text))
+            target = "the shipped renderer (stopped by noise) reaches RMSE 0.01 unbiased"
+            out.append(verdict(target, stopped["rmse"], unbiased, text))
     return out
 
 
@@ -179,7 +172,7 @@ def write_csv(points, path: Path) -> None:
 
 def finish(report: dict, out: Path) -> None:
     """Derive the time-to-error rows and the target verdicts from the points; write every output."""
-    report["time_to_error"] = time_to_error.rows(report["points"], report["converged"])
+    report["time_to_error"] = time_to_error.rows(report["points"])
     report["targets"] = targets(report)
     out.mkdir(parents=True, exist_ok=True)
     (out / "bench.json").write_text(json.dumps(report, indent=1))

@@ -31,6 +31,7 @@ class Bench:
     models: list[dict] = field(default_factory=list)  # the reflection models' rows (models.plan_models)
     live: list[dict] = field(default_factory=list)  # a row per kind of edit (live.plan_live)
     command_line: list[dict] = field(default_factory=list)  # render.py and a sweep (live.plan_command_line)
+    renderers: list[dict] = field(default_factory=list)  # Mitsuba against Cycles (renderers.plan_renderers)
     refs: References = field(default_factory=References)
 
     def desc(self, key: str, size: int):

@@ -6,7 +6,7 @@ import itertools
 import math
 
 from .config import TARGETS
-from .cycles_plans import CYCLES_PATHS, KINDS
+from .cycles_plans import CYCLES_PATHS
 
 
 def crossing(series: list[dict], target: float, key: str = "rmse", extrapolate: bool = True) -> dict:
@@ -43,40 +43,27 @@ def crossing(series: list[dict], target: float, key: str = "rmse", extrapolate: 
     return {"reached": False, "extrapolated": False, "seconds": None, "spp": None, "bracket": last}
 
 
-def rows(points: list[dict], converged: list[dict]) -> list[dict]:
-    """Per Cycles path, size and target: derived and defaults against their own converged images, and
-    defaults against the shipped (derived) one, which it can reach only while their converged images
-    differ by less than the target (that difference is a bias: no extrapolation there)."""
-    bias = {(c["path"], c["size"]): c["bias_rmse_vs_derived"] for c in converged if c["settings"] == "defaults"}
+def rows(points: list[dict]) -> list[dict]:
+    """Per Cycles path, size and target: its search series against its own converged image, and the
+    renderer as it ships stopped by noise at the target (cycles_plans.Series.stopped_by_noise)."""
     noise = {(p["path"], p["size"], p["rmse_target"]): p for p in points if p.get("settings") == "stopped by noise"}
     out = []
     for name in CYCLES_PATHS:
         searched = [p for p in points if p["path"] == name and p.get("tte_series")]
         for size in sorted({p["size"] for p in searched}):
-            series = {kind: [p for p in searched if p["size"] == size and p["settings"] == kind] for kind in KINDS}
+            series = [p for p in searched if p["size"] == size]
             for target in TARGETS:
-                out.append(row(name, size, target, series, bias.get((name, size)), noise.get((name, size, target))))
+                stopped = noise.get((name, size, target))
+                keep = ("wall_s", "rmse", "rmse_estimate", "spp", "rounds", "bias", "bias_se")
+                out.append(
+                    {
+                        "path": name,
+                        "preset": series[0]["preset"],
+                        "size": size,
+                        "target_rmse": target,
+                        "derived": crossing(series, target),
+                        # the renderer as it ships, stopped by noise at this target
+                        "stopped_by_noise": None if stopped is None else {k: stopped[k] for k in keep},
+                    }
+                )
     return out
-
-
-def row(name: str, size: str, target: float, series: dict[str, list[dict]], bias, stopped: dict | None) -> dict:
-    d, f = crossing(series["derived"], target), crossing(series["defaults"], target)
-    shipped = crossing(series["defaults"], target, "rmse_vs_shipped", extrapolate=False)
-    shipped["bias"] = bias
-    both = d["seconds"] is not None and f["seconds"] is not None
-    return {
-        "path": name,
-        "preset": series["derived"][0]["preset"],
-        "size": size,
-        "target_rmse": target,
-        "derived": d,
-        "defaults": f,
-        "defaults_vs_shipped": shipped,
-        "speedup": f["seconds"] / d["seconds"] if both else None,
-        "speedup_extrapolated": both and (d["extrapolated"] or f["extrapolated"]),
-        # the renderer as it ships, stopped by noise at this target (cycles_plans.Series.stopped_by_noise)
-        "stopped_by_noise": None
-        if stopped is None
-        else {k: stopped[k] for k in ("wall_s", "rmse", "rmse_estimate", "spp", "rounds", "bias", "bias_se")},
-        "speedup_stopped": f["seconds"] / stopped["wall_s"] if stopped and f["seconds"] is not None else None,
-    }
