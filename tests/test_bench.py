@@ -8,11 +8,13 @@ import math
 import struct
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
 
 from bench import config, markdown, plans, plot, profiling, renderers, time_to_error
+from bench.study import Bench
 from bench.timing import Timing
 from illumination_lab.core import reflection
 from illumination_lab.renderers.registry import RENDERERS
@@ -53,13 +55,15 @@ def test_time_to_error_rows_read_each_cycles_series_and_its_stop_by_noise():
         {**p, "path": "cycles", "preset": "shadows", "size": "64x64", "tte_series": True}
         for p in power_law([16, 64, 256])
     ]
-    stopped = {"path": "cycles", "size": "64x64", "settings": "stopped by noise", "rmse_target": config.TARGETS[0]}
-    stopped |= {"wall_s": 9.0, "rmse": 0.0098, "rmse_estimate": 0.0097, "spp": 95.0, "rounds": 2, "bias": 0.0}
+    stopped = {"path": "cycles", "size": "64x64", "settings": "stopped by noise", "rmse_target": 0.01}
+    stopped |= {"wall_s": 9.0, "rmse": 0.0098, "rmse_estimate": 0.0097, "spp": 95.0, "rounds": 2}
+    stopped |= {"bias": 0.0}
     rows = time_to_error.rows([*series, {**stopped, "bias_se": 0.5}, {"path": "nodes", "size": "64x64"}])
     assert [(r["path"], r["preset"], r["size"], r["target_rmse"]) for r in rows] == [
         ("cycles", "shadows", "64x64", t) for t in config.TARGETS
     ]
-    assert rows[0]["derived"]["spp"] == pytest.approx(100.0) and rows[1]["derived"]["spp"] == pytest.approx(400.0)
+    assert rows[0]["derived"]["spp"] == pytest.approx(100.0)  # 0.1 / sqrt(spp) = 0.01
+    assert rows[1]["derived"]["spp"] == pytest.approx(400.0)  # = 0.005
     assert rows[0]["stopped_by_noise"]["spp"] == 95.0 and rows[1]["stopped_by_noise"] is None
 
 
@@ -67,7 +71,8 @@ class Sampled:
     """A render stopped by noise, as renderers/cycles.py records one: its samples and estimate."""
 
     def __init__(self, spp: float, estimate: float):
-        sampling = {"samples_mean": spp, "rmse_estimate": estimate, "reached": estimate <= 0.01, "rounds": [{}, {}]}
+        sampling = {"samples_mean": spp, "rmse_estimate": estimate, "reached": estimate <= 0.01}
+        sampling["rounds"] = [{}, {}]
         self.settings = {"engine": "test", "sampling": sampling}
 
 
@@ -82,9 +87,8 @@ def test_renderer_rows_give_each_time_and_samples_and_mitsuba_over_cycles():
     assert (r["time_ratio"], r["spp_ratio"], r["per_sample_ratio"]) == (0.5, 2.0, 0.25)
     assert r["cycles"]["wall_ratio"] == 8.0 and r["cycles"]["rounds"] == 2 and r["size"] == "64x64"
     lines = markdown.renderers([r])
-    assert "| shadows | 64x64 | 0.01 | 4.00 s, 80 spp; it said 9.80e-03 | 2.00 s, 160 spp; it said 9.50e-03 |" in (
-        "\n".join(lines)
-    )
+    cells = "| 4.00 s, 80 spp; it said 9.80e-03 | 2.00 s, 160 spp; it said 9.50e-03 |"
+    assert f"| shadows | 64x64 | 0.01 {cells}" in "\n".join(lines)
     assert lines[-1].endswith("| 0.50 | 2.00 | 0.25 |") and markdown.renderers([]) == []
 
 
@@ -204,3 +208,31 @@ def test_cycles_variants_reports_each_setting_and_the_light_sampling_choice_chan
     assert len({noise[name] for name in light_sampling}) == 1, noise
     assert noise["Cycles' defaults, depth 4"] != noise["derived (MIS)"]  # the comparison can tell settings apart
     assert "stopped by noise at 0.01" in done.stdout and "said 0.0" in done.stdout
+
+
+def test_the_renderers_study_measures_at_the_time_to_error_size_only():
+    # The full configuration's second plan (512 x 512, every path) has no search: a render at 0.01 there would
+    # take many minutes, so the study leaves it alone, measured or not; here at 8 x 8, should it not.
+    b = Bench(config.QUICK, None)
+    renderers.plan_renderers(b, replace(config.FULL.plans[1], size=8))
+    assert not config.FULL.plans[1].tte and b.renderers == [] and b.skipped == []
+
+
+@pytest.mark.mitsuba
+@pytest.mark.skipif(renderers.missing() is not None, reason="Mitsuba is not installed: `make test-mitsuba`")
+def test_the_renderers_study_times_cycles_and_mitsuba_to_the_target_in_the_same_run(bpy, tmp_path):
+    cmd = [sys.executable, str(SCRIPT), "--quick", "--sizes", "24", "16", "--paths", "renderers"]
+    cmd += ["--memory-renders", "0", "--out", str(tmp_path)]
+    done = subprocess.run(cmd, capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    rows = json.loads((tmp_path / "bench.json").read_text())["renderers"]
+    # at the time-to-error size only
+    assert [(r["preset"], r["size"]) for r in rows] == [("shadows", "24x24"), ("whitted", "24x24")]
+    for r in rows:
+        sides = [r[name] for name in renderers.PAIR]
+        for s in sides:  # each stopped where its own estimate reached the quick target
+            assert s["reached"] and 0.0 < s["rmse_estimate"] <= config.QUICK.renderer_rmse and s["spp"] >= 8
+            assert finite(s["wall_s"]) and s["wall_s"] > 0.0 and finite(s["wall_ratio"])
+        assert r["time_ratio"] == sides[1]["wall_s"] / sides[0]["wall_s"]
+        assert r["spp_ratio"] == sides[1]["spp"] / sides[0]["spp"]
+    assert "## Time to error, renderer against renderer" in (tmp_path / "bench.md").read_text()

@@ -23,7 +23,6 @@ from .timing import timed_together
 PAIR = ("cycles", "mitsuba")  # the first is the ratios' denominator
 KEYS = ("shadows", "whitted")  # the configuration's presets: shadows and bounces; mirror and glass
 DEPTH = 4  # the bounces of both: `cycles`' default
-WARM = 4.0  # the warm-up stops at this times the target: 1 / 16 of the samples, every kernel compiled
 
 
 def missing() -> str | None:
@@ -40,7 +39,7 @@ def side(res, t) -> dict:
         "wall_s": t.wall,
         "render_s": t.render,
         "wall_ratio": t.wall / t.baseline,
-        "spp": s["samples_mean"],
+        "spp": s["samples_mean"] if "samples_mean" in s else s["samples"],  # Cycles': per covered pixel
         "rmse_estimate": s["rmse_estimate"],
         "reached": s["reached"],
         "rounds": len(s["rounds"]),
@@ -78,14 +77,16 @@ def plan_renderers(b: Bench, plan: SizePlan) -> None:
         preset, desc = b.config.presets[key], b.desc(key, size)
         refused = [f"{name}: {why}" for name in PAIR if (why := RENDERERS[name].cannot_render(desc))]
         if refused:
-            b.skipped.append({"path": "renderers", "size": f"{size}x{size}", "reason": f"{preset}: {refused[0]}"})
-            print(f"  renderers: {preset} not measured ({'; '.join(refused)})", flush=True)
+            note = f"{preset}: {'; '.join(refused)}"
+            b.skipped.append({"path": "renderers", "size": f"{size}x{size}", "reason": note})
+            print(f"  renderers: not measured ({note})", flush=True)
             continue
         runs = [functools.partial(RENDERERS[name].run, desc, rmse=target, depth=DEPTH) for name in PAIR]
-        for name in PAIR:
-            RENDERERS[name].run(desc, rmse=min(WARM * target, 1.0), depth=DEPTH)  # warm-up
+        for run in runs:  # warm-up: Dr.Jit compiles a kernel per round's sample count, Cycles loads its own
+            run()
         timings = timed_together(runs, b.config.renderer_runs, None, b.base(preset, size))
-        r = row(preset, size, target, {name: side(res, t) for name, (res, t) in zip(PAIR, timings, strict=True)})
+        sides = {name: side(res, t) for name, (res, t) in zip(PAIR, timings, strict=True)}
+        r = row(preset, size, target, sides)
         b.renderers.append(r)
         print(
             f"  renderers {preset:<8} {size:>4}px to RMSE {target:g}: "
