@@ -178,8 +178,8 @@ def test_the_benchmark_renders_its_converged_references_on_the_cluster_to_the_sa
     remote = run(BENCH, *args, "--out", tmp_path / "dask", "--executor", "dask", "--scheduler", cluster.address)
     assert remote.returncode == 0, remote.stdout[-2000:] + remote.stderr[-2000:]
     a, b = (json.loads((tmp_path / side / "bench.json").read_text()) for side in ("local", "dask"))
-    # 32 px: cycles-matched, derived and defaults, 2 seeds; Whitted, 2 seeds; 24 px: Whitted, 2 seeds.
-    assert "== converged references: 8 renders on" in remote.stdout
+    # 32 px: cycles-matched, 2 seeds; Whitted, 2 seeds; 24 px: Whitted, 2 seeds.
+    assert "== converged references: 6 renders on" in remote.stdout
     assert b["executor"]["name"] == "dask" and b["executor"]["retried"] == [] and "executor" not in a
     # Every point is measured against those references: identical references, identical errors.
     assert [p["curve"] for p in a["points"]] == [p["curve"] for p in b["points"]]
