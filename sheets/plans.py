@@ -51,9 +51,9 @@ class Row:
     label: str  # first label line of each cell: which scene, e.g. "T4 phong-n"
     varying: str  # last label line: what this row changes
     scene: Scene
-    expectation: str = ""  # the renderers sheet: whether its two renderers compute the same image, and why
     scenes: tuple[Scene, ...] = ()  # one per column, where the plan's columns are scenes (its `headers`)
     column: Column | None = None  # then the row's one renderer
+    expectation: str = ""  # the renderers sheet: whether its two renderers compute the same image, and why
 
 
 @dataclass(frozen=True)
