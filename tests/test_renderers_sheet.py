@@ -10,8 +10,9 @@ from dataclasses import replace
 import pytest
 
 import sheets
-from illumination_lab.core import presets
+from illumination_lab.core import metrics, presets
 from illumination_lab.core.scene import with_setting
+from illumination_lab.renderers import cycles_settings
 from illumination_lab.renderers.registry import MITSUBA_INSTALL, RENDERERS, Renderer, mitsuba_missing
 from illumination_lab.sheets import plans
 
@@ -120,3 +121,26 @@ def test_mitsuba_leaves_out_the_polygon_sphere_and_models_it_has_no_bsdf_for():
     left = plan.notes[-1]  # F4's 12 x 6 polygon sphere is a mesh; Beckmann's Mitsuba lobe is not its BRDF
     assert "shading (mitsuba-direct: objects[0] is a mesh" in left
     assert "ggx-vs-beckmann (mitsuba-direct:" in left
+
+
+@installed
+@pytest.mark.mitsuba
+def test_rows_of_the_same_brdf_differ_by_noise_alone_and_the_phong_row_by_more(bpy):
+    # Each cell stops by noise at T against its own expectation, within 1.25 T of it (docs/conventions.md,
+    # "Cells stopped by noise"); two independent renders of one expectation then differ by at most
+    # sqrt(2) x 1.25 T RMSE. Phong's closest Beckmann lobe is no noise: its row differs by more.
+    bound = math.sqrt(2.0) * 1.25 * cycles_settings.TARGET_RMSE
+    pair = [plans.Column("cycles"), plans.Column("mitsuba")]
+    plan = plans.renderer_pair(["diffuse-kd", "attenuation", "phong-n"], (96, 48), pair, (5, 0))
+    found = {}
+    for r, row in enumerate(plan.rows):
+        cells = [plan.cell(r, c) for c in range(2)]
+        a, b = (RENDERERS[col.renderer].run(scene, **dict(col.options)).rgba for scene, col, _ in cells)
+        found[row.id] = (row.varying, metrics.errors(a, b)["rmse"])
+    assert {k: v[0] for k, v in found.items()} == {
+        "diffuse-kd": "same BRDF: differences are noise",
+        "attenuation": "same BRDF: differences are noise",
+        "phong-n": "differs by design",
+    }
+    assert found["diffuse-kd"][1] <= bound and found["attenuation"][1] <= bound, found
+    assert found["phong-n"][1] > 2.0 * bound, found
