@@ -338,23 +338,35 @@ def model_sheet(name: str, resolution, columns: list[Column], desc: Scene | None
 class Engine:
     """What a renderer computes, as far as the renderers sheet says: whose BSDFs shade its terms (`bsdfs`:
     "cycles", each model's Cycles counterpart, exact or the closest lobe; "mitsuba", each model's Mitsuba
-    BSDF, its own BRDF; "own", the model's formula itself) and the light transport it computes (`light`)."""
+    BSDF, its own BRDF; "own", the model's formula itself), the light transport it computes (`light`), and
+    whether its pixel is its centre's value (`centre`: one sample, as at spp 1) or its area's mean."""
 
     bsdfs: str
     light: str
+    centre: bool  # with no spp or rmse given
 
 
 LOCAL = "the local model (direct light, no shadows)"
+S18 = "S18's recursive ray tracing"
+PATHS = "path tracing (shadows, bounces)"
 ENGINES = {
-    "reference": Engine("own", LOCAL),
-    "nodes": Engine("own", LOCAL),
-    "cycles-matched": Engine("cycles", LOCAL),
-    "mitsuba-direct": Engine("mitsuba", LOCAL),
-    "whitted": Engine("own", "S18's recursive ray tracing"),
-    "cycles-whitted": Engine("cycles", "S18's recursive ray tracing"),
-    "cycles": Engine("cycles", "path tracing (shadows, bounces)"),
-    "mitsuba": Engine("mitsuba", "path tracing (shadows, bounces)"),
+    "reference": Engine("own", LOCAL, True),
+    "nodes": Engine("own", LOCAL, True),
+    "cycles-matched": Engine("cycles", LOCAL, False),
+    "mitsuba-direct": Engine("mitsuba", LOCAL, True),
+    "whitted": Engine("own", S18, True),
+    "cycles-whitted": Engine("cycles", S18, False),
+    "cycles": Engine("cycles", PATHS, False),
+    "mitsuba": Engine("mitsuba", PATHS, False),
 }
+
+
+def footprint(column: Column) -> str:
+    """What a column's pixel is: its centre's value (one sample sits there) or its area's mean (more)."""
+    options = dict(column.options)
+    if "spp" in options:
+        return "its centre" if options["spp"] == 1 else "its area"
+    return "its centre" if ENGINES[column.renderer].centre and "rmse" not in options else "its area"
 
 
 def how_rendered(renderer: str, model: reflection.ReflectionModel, params: dict, blender) -> str | None:
@@ -373,12 +385,16 @@ def how_rendered(renderer: str, model: reflection.ReflectionModel, params: dict,
     return f"{name} " + ", ".join(f"{k} {v:.3g}" for k, v in shown.items())
 
 
-def expectation(desc: Scene, renderers: tuple[str, str], blender) -> tuple[bool, str]:
-    """(whether the two renderers compute the same expectation of `desc`, the sentence that says why): the
-    same light transport and, for every term on and each material's model there, both its own BRDF."""
-    a, b = renderers
+def expectation(desc: Scene, columns: tuple[Column, Column], blender) -> tuple[bool, str]:
+    """(whether the two columns compute the same expectation of `desc`, the sentence that says why): the
+    same light transport over the same pixel footprint and, for every term on and each material's model
+    there, both its own BRDF."""
+    renderers = a, b = tuple(c.renderer for c in columns)
     if ENGINES[a].light != ENGINES[b].light:
         return False, f"differs by design: {a} computes {ENGINES[a].light}, {b} {ENGINES[b].light}"
+    pixels = [footprint(c) for c in columns]
+    if pixels[0] != pixels[1]:  # the same inside an object, not at its outline
+        return False, f"differs by design at the outlines: {a}'s pixel is {pixels[0]}, {b}'s {pixels[1]}"
     terms = {}  # model -> the distinct parameters of the materials using it on a term that is on
     for ob in desc.objects:
         m = desc.materials[ob.material]
@@ -425,7 +441,7 @@ def renderer_pair(names: list[str], resolution, columns: list[Column], blender=N
         if reasons:
             left_out.append(f"{name} ({'; '.join(reasons)})")
             continue
-        same, why = expectation(desc, pair, blender)
+        same, why = expectation(desc, tuple(stated_target(c, name) for c in columns), blender)
         verdict = "same BRDF: differences are noise" if same else "differs by design"
         rows.append(Row(name, p.slide, name, f"{p.slide} {name}", verdict, desc, expectation=why))
         if not same:

@@ -17,7 +17,7 @@ from illumination_lab.renderers.registry import MITSUBA_INSTALL, RENDERERS, Rend
 from illumination_lab.sheets import plans
 
 SIZE = (64, 32)
-LOCAL = [plans.Column("cycles-matched"), plans.Column("mitsuba-direct")]
+LOCAL = [plans.Column("cycles-matched", (("spp", 1),)), plans.Column("mitsuba-direct")]  # both: the centre
 
 
 def no_planes(desc):
@@ -35,7 +35,8 @@ def test_rows_are_the_deck_presets_both_render_in_order_the_others_named(monkeyp
     assert left.startswith("Left out")
     assert all(f"{n} (mitsuba-direct: planes refused)" in left for n in grounded)
     assert plan.width == 2 and plan.differences() == ((0, 1),)
-    whitted = plans.renderer_pair(["whitted"], SIZE, [LOCAL[0], plans.Column("reference")])
+    noisy = plans.Column("cycles-matched")  # stopped by noise
+    whitted = plans.renderer_pair(["whitted"], SIZE, [noisy, plans.Column("reference")])
     stated = presets.get("whitted").cycles_rmse
     assert whitted.cell(0, 0)[1].options == (("rmse", stated),)  # at its stated RMSE
     with pytest.raises(ValueError, match="no preset that both"):
@@ -55,7 +56,7 @@ def alpha(n: float) -> float:
 
 
 def test_each_row_says_whether_the_pair_computes_the_same_image_from_the_models():
-    pair = ("cycles-matched", "mitsuba-direct")
+    pair = tuple(LOCAL)
     same, why = plans.expectation(presets.get("diffuse-kd").scene(SIZE), pair, (5, 0))
     assert same and why == "same BRDF: differences are noise"  # Lambert: Cycles' Diffuse BSDF is its BRDF
     same, why = plans.expectation(presets.get("phong-n").scene(SIZE), pair, (5, 0))  # T4: n = 20, 5, 40
@@ -68,12 +69,15 @@ def test_each_row_says_whether_the_pair_computes_the_same_image_from_the_models(
     assert plans.expectation(unlit, pair, (5, 0))[0]
     # Oren-Nayar as Cycles computes it: its closure is Blender 5.0's (Counterpart.blender)
     cycles_on = with_setting(presets.get("diffuse-kd").scene(SIZE), "*", "diffuse", "oren-nayar-cycles")
-    assert plans.expectation(cycles_on, ("cycles-matched", "reference"), (5, 0))[0]
-    same, why = plans.expectation(cycles_on, ("cycles-matched", "reference"), (4, 2))
+    with_reference = (pair[0], plans.Column("reference"))
+    assert plans.expectation(cycles_on, with_reference, (5, 0))[0]
+    same, why = plans.expectation(cycles_on, with_reference, (4, 2))
     assert not same and "oren-nayar-cycles" in why and "reference renders it exactly" in why
     matte = presets.get("diffuse-kd").scene(SIZE)
-    same, why = plans.expectation(matte, ("cycles", "mitsuba-direct"), (5, 0))
+    same, why = plans.expectation(matte, (plans.Column("cycles"), pair[1]), (5, 0))
     assert not same and "cycles computes path tracing" in why  # the same BRDF, not the same light transport
+    same, why = plans.expectation(matte, (plans.Column("cycles-matched"), pair[1]), (5, 0))  # by noise
+    assert not same and why.endswith("pixel is its area, mitsuba-direct's its centre")
 
 
 def test_the_sheet_states_each_row_and_lists_the_rows_left_out(monkeypatch):
