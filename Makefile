@@ -92,7 +92,8 @@ mitsuba: $(MITSUBA_STAMP)
 # Mitsuba against the numpy reference and Cycles (tests/test_mitsuba*.py; `make test` skips them without the
 # extra).
 test-mitsuba: $(MITSUBA_STAMP)
-	$(PY) -m pytest -q -m mitsuba tests/test_mitsuba.py tests/test_mitsuba_path.py
+	$(PY) -m pytest -q -m mitsuba tests/test_mitsuba.py tests/test_mitsuba_path.py tests/test_renderers_sheet.py \
+		tests/test_bench.py
 
 clean:
 	rm -rf out dist .pytest_cache .ruff_cache
