@@ -19,7 +19,13 @@ from test_mitsuba import EDGE_PIXELS, bound
 from illumination_lab.core import illumination, metrics, presets, reference, reflection, vectors, whitted
 from illumination_lab.core.scene import with_setting
 from illumination_lab.renderers import cycles_settings, mitsuba_path, numeric
-from illumination_lab.renderers.registry import RENDERERS, CannotRender, mitsuba_missing, stated_options
+from illumination_lab.renderers.registry import (
+    RENDERERS,
+    CannotRender,
+    mitsuba_limits,
+    mitsuba_missing,
+    stated_options,
+)
 
 SIZE = (96, 48)
 DEPTH = 4  # `cycles`' default
@@ -81,8 +87,8 @@ def agreement(m1, m2, c1, c2):
     return z(q), z(d), float(np.sqrt(noise_m.mean())), float(np.sqrt(noise_c.mean()))
 
 
-def within_noise(desc):
-    """`mitsuba` and `cycles` at SPP, seeds 1 and 2 each: each mean's RMSE within STATED, and the squared
+def within_noise(desc, stated: float = STATED):
+    """`mitsuba` and `cycles` at SPP, seeds 1 and 2 each: each mean's RMSE within `stated`, and the squared
     difference beyond both noises and the mean difference within Z standard errors."""
     from illumination_lab.renderers import cycles
 
@@ -90,7 +96,7 @@ def within_noise(desc):
     fixed = cycles_settings.derived_settings(desc, DEPTH, SPP)
     c1, c2 = (cycles.render_cycles(desc, depth=DEPTH, settings={**fixed, "seed": s}).rgba for s in (1, 2))
     squared, mean, e_m, e_c = agreement(m1, m2, c1, c2)
-    assert e_m <= STATED and e_c <= STATED, (e_m, e_c)
+    assert e_m <= stated and e_c <= stated, (e_m, e_c)
     assert squared <= Z and abs(mean) <= Z, (squared, mean, e_m, e_c)
 
 
@@ -107,6 +113,30 @@ def test_a_surface_of_two_smooth_lobes_is_cycles_within_their_noise(bpy):
     picks one of two lobes, weighted by the mixture's density over both."""
     desc = with_setting(scenes(specular=True, emission=True)["shadows"], "*", "specular", "ggx")
     within_noise(with_setting(with_setting(desc, "*", "roughness", 0.4), "*", "f0", 1.0))
+
+
+def exact_in_cycles(desc, blender):
+    """`desc` with each term whose Cycles counterpart is not exact on `blender` made one that is: a specular
+    term Cycles' Glossy GGX (r = 0.4, F0 = 1), a diffuse term Lambert; saturation none, as `scenes`."""
+    for name, m in desc.materials.items():
+        for term, model, params in (("specular", "ggx", {"roughness": 0.4, "f0": 1.0}), ("diffuse", "lambert", {})):
+            if not reflection.MODELS[getattr(m, term)].counterpart.is_exact(m.params, blender):
+                desc = with_setting(desc, name, term, model)
+                for key, value in params.items():
+                    desc = with_setting(desc, name, key, value)
+    return with_options(desc, saturation="none")
+
+
+# The deck's brightest presets (saturation's lights far past 1, unclamped here) are the noisiest at SPP
+DECK_STATED = 0.06
+DECK = [name for name in presets.SLIDES if mitsuba_limits(presets.PRESETS[name].scene(SIZE)) is None]
+
+
+@pytest.mark.parametrize("name", DECK)
+def test_every_deck_preset_made_exact_in_cycles_is_cycles_within_their_noise(bpy, name):
+    """Each deck preset Mitsuba expresses, its approximated terms swapped for ones both compute exactly
+    (`exact_in_cycles`), everything else as the preset has it (ambient, k_i, lights, fog, mirror, glass)."""
+    within_noise(exact_in_cycles(presets.PRESETS[name].scene(SIZE), bpy.app.version), DECK_STATED)
 
 
 def grazing(desc):
