@@ -108,7 +108,7 @@ def scattering(desc: Scene) -> set[str]:
     for m in desc.materials.values():
         for term, k in zip(TERMS, (m.kd, m.ks), strict=True):
             if getattr(o, term) and k > 0:
-                kinds.add(reflection.MODELS[getattr(m, term)].counterpart.scatters)
+                kinds.update(reflection.MODELS[getattr(m, term)].counterpart.scatters)
     return kinds
 
 

@@ -78,6 +78,8 @@ def test_settings_are_derived_from_what_the_scene_holds():
     assert phong["glossy_bounces"] == 3 and phong["caustics_reflective"]  # diffuse, then glossy: a caustic
     assert not phong["caustics_refractive"] and phong["blur_glossy"] == phong["sample_clamp_indirect"] == 0.0
     assert not diffuse["caustics_reflective"]
+    principled = cycles_settings.derived_settings(presets.get("principled").scene(SIZE), depth=4, spp=16)
+    assert principled["diffuse_bounces"] == principled["glossy_bounces"] == 4  # k_d 0: its diffuse layer's
     many = presets.get("diffuse-ka").scene(SIZE)
     many.lights = many.lights * 8
     assert cycles_settings.derived_settings(many, depth=4, spp=16)["use_light_tree"]

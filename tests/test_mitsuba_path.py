@@ -139,6 +139,20 @@ def test_every_deck_preset_made_exact_in_cycles_is_cycles_within_their_noise(bpy
     within_noise(exact_in_cycles(presets.PRESETS[name].scene(SIZE), bpy.app.version), DECK_STATED)
 
 
+# Principled's ambient off: Cycles hides the ambient from the rays its diffuse closure sends, picked among
+# Principled's closures by Cycles' own sample weights, which Mitsuba's one BSDF does not mimic (docs/mitsuba.md)
+BLENDER_MATERIALS = {"toon": True, "toon-glossy": True, "principled": False, "principled-ggx": False}
+BLENDER_MATERIALS["phong-vs-principled"] = False
+
+
+@pytest.mark.parametrize("name", BLENDER_MATERIALS)
+def test_blenders_own_materials_are_cycles_within_their_noise(bpy, name):
+    """The Toon and Principled presets, their BSDFs Cycles' own closures exactly: the same expectation, the
+    Principled's diffuse layer's bounces included."""
+    desc = exact_in_cycles(presets.PRESETS[name].scene(SIZE), bpy.app.version)
+    within_noise(with_options(desc, ambient=desc.options.ambient and BLENDER_MATERIALS[name]), DECK_STATED)
+
+
 def grazing(desc):
     """The pixels whose shadow ray passes within SHIFT of an occluder: where numpy's verdict for some light
     changes as the ray's start moves SHIFT sqrt 2 across the ray, each of four ways."""

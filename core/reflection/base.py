@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from ..parameters import Param
 
 TERMS = ("diffuse", "specular")  # the terms a reflection model fills, in the order they are summed
+BOUNCES = ("diffuse", "glossy")  # the kinds of ray a counterpart's scattering starts in a path tracer
 
 # The exponent of the Phong family (phong, blinn-phong and their normalised forms): one Param, so that a
 # material keeps its n when its specular model changes between them.
@@ -32,7 +33,7 @@ class Counterpart:
     """
 
     node: str  # the shader node's bl_idname
-    scatters: str  # the bounce kind it needs in a path tracer: "diffuse" or "glossy"
+    scatters: tuple[str, ...]  # the bounce kinds its rays are in a path tracer: "diffuse", "glossy" or both
     inputs: Callable[[dict], dict]  # the material's parameters -> the node's input values
     settings: dict = field(default_factory=dict)  # node properties, e.g. {"distribution": "BECKMANN"}
     exact: bool | Callable[[dict], bool] = False  # or, for the parameters, whether it is exact there
@@ -41,6 +42,10 @@ class Counterpart:
     # The registered model and its parameters whose own BRDF the node computes at these parameters, where not
     # exact (a test's expected value: that model's numpy); None: this model's own, where it is exact
     twin: Callable[[dict], tuple[str, dict]] | None = None
+
+    def __post_init__(self):
+        if isinstance(self.scatters, str) or not self.scatters or not set(self.scatters) <= set(BOUNCES):
+            raise ValueError(f"scatters {self.scatters!r}: give a tuple of the bounce kinds {BOUNCES}")
 
     def is_exact(self, params: dict, blender: tuple[int, ...] | None = None) -> bool:
         """Exact at these parameters, on Blender `blender` (major, minor, ...) where given."""
@@ -55,7 +60,7 @@ class Counterpart:
         microfacet model of that distribution (beckmann, ggx) at that roughness and F0 = 1: no Fresnel."""
         return cls(
             "ShaderNodeBsdfGlossy",
-            "glossy",
+            ("glossy",),
             lambda params: {"Roughness": roughness(params)},
             {"distribution": distribution},
             exact,

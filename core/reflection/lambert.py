@@ -34,7 +34,7 @@ MODEL = ReflectionModel(
     showcase=Showcase("Diffuse", furnace={}),
     counterpart=Counterpart(
         "ShaderNodeBsdfDiffuse",
-        "diffuse",
+        ("diffuse",),
         lambda params: {"Roughness": 0.0},
         exact=True,
         note="the Diffuse BSDF at roughness 0 is Lambert's BRDF k_d O_d / pi",

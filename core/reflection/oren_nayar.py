@@ -131,7 +131,7 @@ MODEL = ReflectionModel(
     showcase=Showcase("Diffuse", ({"sigma": 0.3}, {"sigma": 1.2}), {"sigma": 0.6}),
     counterpart=Counterpart(
         "ShaderNodeBsdfDiffuse",
-        "diffuse",
+        ("diffuse",),
         cycles_roughness,
         note="Cycles' Diffuse BSDF at r = B / A: the same backscatter shape, energy normalised, plus"
         " multiple scattering and Fujii's darkening where t < 0",

@@ -152,7 +152,7 @@ MODEL = ReflectionModel(
     showcase=Showcase("Diffuse", ({"diffuse_roughness": 1.0},), {"diffuse_roughness": 1.0}),
     counterpart=Counterpart(
         "ShaderNodeBsdfDiffuse",
-        "diffuse",
+        ("diffuse",),
         lambda params: {"Roughness": params["diffuse_roughness"]},
         exact=True,
         blender=((5, 0),),

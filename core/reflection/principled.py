@@ -361,7 +361,7 @@ def nodes_ggx(g, d, colour, params):
 def counterpart(distribution: str) -> Counterpart:
     return Counterpart(
         "ShaderNodeBsdfPrincipled",
-        "glossy",
+        ("diffuse", "glossy"),  # its diffuse layer's rays are diffuse, its specular's glossy
         lambda params: {
             "Metallic": params["metallic"],
             "Roughness": params["roughness"],

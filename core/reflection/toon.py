@@ -212,7 +212,7 @@ def counterpart(component: str, scatters: str) -> Counterpart:
     key = component.lower()
     return Counterpart(
         "ShaderNodeBsdfToon",
-        scatters,
+        (scatters,),
         lambda params: {"Size": params[f"{key}_toon_size"], "Smooth": params[f"{key}_toon_smooth"]},
         {"component": component},
         exact=True,

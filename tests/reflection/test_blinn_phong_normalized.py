@@ -113,7 +113,7 @@ def test_counterpart_is_beckmanns_lobe_for_n_dot_h_to_the_n():
     c = MODEL.counterpart
     assert (c.node, c.scatters, c.settings, c.exact) == (
         "ShaderNodeBsdfGlossy",
-        "glossy",
+        ("glossy",),
         {"distribution": "BECKMANN"},
         False,
     )

@@ -163,3 +163,13 @@ def test_cycles_renders_the_declared_counterpart(bpy, name):
         result = RENDERERS["cycles-matched"].run(desc, spp=1)
         measured = assert_exact_in_cycles(desc, result.passes, result.rgba)
         assert measured["pixels"] > 1000 and measured["share"] < 0.5, measured
+
+
+def test_a_counterpart_names_the_bounce_kinds_it_scatters_into():
+    """Cycles' derived settings open a bounce kind only where some counterpart scatters into it: a kind
+    named as a bare string (its letters a set of kinds) or misspelt is refused where the model is declared."""
+    glossy = reflection.MODELS["ggx"].counterpart
+    for wrong in ("glossy", (), ("diffuse", "shiny")):
+        with pytest.raises(ValueError, match="bounce kinds"):
+            type(glossy)(glossy.node, wrong, glossy.inputs)
+    assert all(set(m.counterpart.scatters) <= set(reflection.base.BOUNCES) for m in reflection.MODELS.values())

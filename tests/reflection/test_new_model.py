@@ -42,7 +42,7 @@ THROWAWAY = ReflectionModel(
     params=(WEIGHT, SHARPNESS),
     numpy=numpy,
     nodes=nodes,
-    counterpart=Counterpart("ShaderNodeBsdfGlossy", "glossy", lambda p: {"Roughness": 0.5}),
+    counterpart=Counterpart("ShaderNodeBsdfGlossy", ("glossy",), lambda p: {"Roughness": 0.5}),
     width=Width("test_exponent", translate.blinn_exponent, translate.phong_exponent, (0.05, 1.0e4), "Test", 99),
 )
 

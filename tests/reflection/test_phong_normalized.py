@@ -101,7 +101,7 @@ def test_counterpart_is_beckmann_at_the_blinn_exponent_of_phongs_width():
     c = MODEL.counterpart
     assert (c.node, c.scatters, c.settings, c.exact) == (
         "ShaderNodeBsdfGlossy",
-        "glossy",
+        ("glossy",),
         {"distribution": "BECKMANN"},
         False,
     )
