@@ -262,7 +262,7 @@ def path_traced(desc: Scene, spp: int | None = None, depth: int = 4, rmse: float
         record |= {"spp": spp, "seed": seed}
     else:
         raw, sampling = until_noise(tracer, desc, z, rmse or cycles_settings.TARGET_RMSE)
-        record |= {"spp": sampling["samples"], "sampling": sampling}
+        record |= {"spp": sampling["samples_mean"], "sampling": sampling}
     rgba = post_process(raw, z, desc).astype(np.float32)
     seconds = {"build": built, "render": time.perf_counter() - start}
     return Result(rgba, desc, seconds, record, {"Depth": z.astype(np.float32)})
@@ -290,7 +290,7 @@ def until_noise(tracer: Tracer, desc: Scene, depth, target: float):
         "rmse_estimate": estimate,
         "reached": estimate <= target,
         "estimate": "rmse(a, b) / 2 of two independent halves a, b (docs/cycles.md, Stopped by noise)",
-        "samples": 2 * samples,  # a pixel, both halves, every round
+        "samples_mean": 2 * samples,  # every pixel's (Cycles' key: its mean), both halves, every round
         "rounds": rounds,
     }
     return (sums[0] + sums[1]) / (2.0 * samples), sampling

@@ -212,8 +212,7 @@ def reached(settings: dict) -> str:
     if not s:
         return ""
     verdict = "<=" if s["reached"] else "> (not reached)"
-    taken = s["samples_mean"] if "samples_mean" in s else s.get("samples")  # Cycles' mean, Mitsuba's uniform count
-    spp = "" if taken is None else f" at {taken:.0f} spp"
+    spp = "" if s["samples_mean"] is None else f" at {s['samples_mean']:.0f} spp"
     return f", RMSE {s['rmse_estimate']:.2g} {verdict} {s['target_rmse']:g}{spp}"
 
 

@@ -39,7 +39,7 @@ def side(res, t) -> dict:
         "wall_s": t.wall,
         "render_s": t.render,
         "wall_ratio": t.wall / t.baseline,
-        "spp": s["samples_mean"] if "samples_mean" in s else s["samples"],  # Cycles': per covered pixel
+        "spp": s["samples_mean"],  # a covered pixel's
         "rmse_estimate": s["rmse_estimate"],
         "reached": s["reached"],
         "rounds": len(s["rounds"]),
