@@ -90,10 +90,11 @@ $(MITSUBA_STAMP): $(STAMP) requirements-mitsuba.txt
 mitsuba: $(MITSUBA_STAMP)
 
 # Mitsuba against the numpy reference and Cycles (tests/test_mitsuba*.py), and each model's Mitsuba BSDF
-# against its numpy and its sampling (tests/test_mitsuba_bsdfs.py); `make test` skips them without the extra.
+# against its numpy and its sampling (tests/test_mitsuba_bsdfs.py), on a Dask cluster too where Dask is
+# installed; `make test` skips them without the extra.
 test-mitsuba: $(MITSUBA_STAMP)
 	$(PY) -m pytest -q -m mitsuba tests/test_mitsuba.py tests/test_mitsuba_bsdfs.py tests/test_mitsuba_path.py \
-		tests/test_renderers_sheet.py tests/test_bench.py
+		tests/test_renderers_sheet.py tests/test_bench.py tests/test_dask.py
 
 clean:
 	rm -rf out dist .pytest_cache .ruff_cache

@@ -22,6 +22,7 @@ distributed = pytest.importorskip(
 )
 
 from illumination_lab.core import exr, presets  # noqa: E402
+from illumination_lab.renderers.registry import mitsuba_missing  # noqa: E402
 from illumination_lab.sheets import cells, executors  # noqa: E402
 
 pytestmark = pytest.mark.dask
@@ -168,6 +169,21 @@ def test_a_sweep_on_two_workers_one_killed_mid_cell_equals_the_local_sheet(clust
     np.testing.assert_array_equal(
         exr.read(tmp_path / "dask" / "sweep-rgb-n.exr"), exr.read(tmp_path / "local" / "sweep-rgb-n.exr")
     )
+
+
+@pytest.mark.mitsuba
+@pytest.mark.skipif(mitsuba_missing() is not None, reason="Mitsuba is not installed: `make test-mitsuba`")
+def test_the_renderers_sheet_with_mitsuba_on_the_cluster_equals_the_local_sheet(cluster, tmp_path):
+    """Cycles and Mitsuba stopped by noise on a worker (its seeds fixed by the round) give this machine's
+    sheet pixel for pixel: the Mitsuba renderers go where the registry goes."""
+    argv = ["renderers", "--preset", "diffuse-kd", "--size", "64", "32", "--no-cache"]
+    local = run(SHEETS, *argv, "--jobs", "1", "--out", tmp_path / "local")
+    assert local.returncode == 0, local.stderr
+    remote = run(SHEETS, *argv, "--out", tmp_path / "dask", "--executor", "dask", "--scheduler", cluster.address)
+    assert remote.returncode == 0, remote.stderr
+    assert "rendering cell" in cluster.log("steady") and "/ mitsuba)" in cluster.log("steady")
+    name = "renderers-cycles-mitsuba.exr"
+    np.testing.assert_array_equal(exr.read(tmp_path / "dask" / name), exr.read(tmp_path / "local" / name))
 
 
 def test_the_benchmark_renders_its_converged_references_on_the_cluster_to_the_same_figures(cluster, tmp_path):
