@@ -1,6 +1,6 @@
 """Mitsuba 3 beside Cycles (issue 25, docs/mitsuba.md): the scene description as a Mitsuba scene (analytic
-spheres, rectangles for planes, the camera, the lights), each term its model's Mitsuba BSDF
-(core/reflection: Lambert is Mitsuba's `diffuse`, Phong a BSDF written in Python).
+spheres, rectangles for planes, polygon meshes of core/polymesh.py's triangles, the camera, the lights), each
+term its model's Mitsuba BSDF (core/reflection: Lambert is Mitsuba's `diffuse`, Phong a BSDF in Python).
 
 `mitsuba-direct` is the counterpart of `cycles-matched`: the local terms, direct light only, no shadows.
 Mitsuba's own camera makes one ray per pixel through its exact centre (sensor.sample_ray at the centre's
@@ -10,6 +10,9 @@ I_L pi f cos (docs/conventions.md) with no shadow ray. The emitters hold pi I_L;
 1 / d^2 is undone by d^2 (Mitsuba's lights fall off, the slides' do not), and f_at (S7) and Warn's
 (-L.D)^p (S12) are applied on top, as Cycles' light node trees apply them. The ambient term and k_i
 are the local term of the camera ray's pixel; fog (S8) and saturation (S11) the post step of every path.
+A polygon mesh is shaded as core/reference.py shades it: per pixel (S15) at the hit, its shading normal
+Mitsuba's interpolation of the S14 vertex normals; flat (S13) by the same lights and BSDFs at the centre of
+the hit triangle's polygon, with its normal. Gouraud (S14) is refused (registry.mitsuba_direct_limits).
 
 The optional extra (`make mitsuba`): without it the registry refuses before any work (registry.py,
 `mitsuba_limits`).
@@ -24,10 +27,12 @@ import time
 
 import numpy as np
 
-from ..core import illumination, reflection
-from ..core.camera import frame
+from ..core import illumination, reflection, vectors
+from ..core.camera import frame, view_vectors
+from ..core.polymesh import PolyMesh
+from ..core.reference import polygon_mesh
 from ..core.scene import Scene
-from .registry import mitsuba_limits, refuse
+from .registry import mitsuba_direct_limits, refuse
 from .result import Result
 
 LLVM = "llvm_ad_rgb"  # the vectorised variant: needs LLVM >= 19 (Debian 12's LLVM 15 aborts in it)
@@ -108,12 +113,45 @@ def sensor(mi, desc: Scene) -> dict:
     }
 
 
-def scene_dict(mi, desc: Scene) -> dict:
-    """The Mitsuba scene: shapes `object{k}`, lights `light{k}` (pi I_L), the sensor."""
+def corner_angle_normals(poly: PolyMesh) -> np.ndarray:
+    """Blender's smooth vertex normals, which Cycles interpolates on the shade_smooth meshes of
+    addon/blender_mesh.py: the adjacent polygons' normals weighted by each polygon's angle at the vertex,
+    normalised (bpy 5.0's mesh.vertex_normals within 4e-6), where S14 (PolyMesh.vertex_normals) weighs them
+    equally."""
+    base, size = np.repeat(poly.starts, poly.sizes), np.repeat(poly.sizes, poly.sizes)
+    corner = np.arange(len(poly.loops)) - base
+    here = poly.verts[poly.loops]
+    sides = [vectors.normalize(poly.verts[poly.loops[base + (corner + s) % size]] - here) for s in (-1, 1)]
+    angle = np.arccos(np.clip(np.sum(sides[0] * sides[1], axis=-1), -1.0, 1.0))
+    total = np.zeros_like(poly.verts)
+    np.add.at(total, poly.loops, angle[:, None] * np.repeat(poly.face_normals, poly.sizes, axis=0))
+    return vectors.normalize(total)
+
+
+def mesh(mi, name: str, poly: PolyMesh, normals: np.ndarray) -> object:
+    """`poly` as a Mitsuba mesh: its fan triangles (PolyMesh.triangles, the reference's and Blender's), corners
+    in their order, so that Mitsuba's barycentrics (prim_uv) weigh corners 1 and 2 as the reference's do,
+    and per-vertex `normals`, which Mitsuba interpolates and renormalises into the shading normal."""
+    tris, _ = poly.triangles
+    shape = mi.Mesh(name, len(poly.verts), len(tris), has_vertex_normals=True)
+    params = mi.traverse(shape)
+    params["vertex_positions"] = np.ravel(poly.verts).astype(np.float32)
+    params["faces"] = np.ravel(tris).astype(np.uint32)
+    params["vertex_normals"] = np.ravel(normals).astype(np.float32)
+    params.update()
+    return shape
+
+
+def scene_dict(mi, desc: Scene, normals=lambda poly: poly.vertex_normals) -> dict:
+    """The Mitsuba scene: shapes `object{k}`, lights `light{k}` (pi I_L), the sensor; a polygon mesh's vertex
+    `normals(poly)`: S14's (`mitsuba-direct`, the reference's) or Blender's (`mitsuba`, Cycles')."""
     d = {"type": "scene", "sensor": sensor(mi, desc)}
     for k, ob in enumerate(desc.objects):
         if ob.shape == "sphere":
             d[f"object{k}"] = {"type": "sphere", "center": list(ob.center), "radius": ob.radius}
+        elif ob.shape == "mesh":
+            poly = polygon_mesh(ob)
+            d[f"object{k}"] = mesh(mi, f"object{k}", poly, normals(poly))
         else:  # Mitsuba's rectangle is [-1, 1]^2 in z = 0, normal +z: the square of side `size` at `center`
             half = ob.size / 2.0
             to_world = mi.ScalarTransform4f().translate(list(ob.center)) @ mi.ScalarTransform4f().scale([half, half, 1])
@@ -154,29 +192,65 @@ def light_radiance(mi, desc: Scene, k: int, emitter, si, active):
     return ds, radiance
 
 
-def lit(mi, desc: Scene, scene, si, lobes: list) -> object:
-    """sum over lights and lobes of I_L pi f cos (x f_at, x (-L.D)^p), at the interactions `si` (no shadows).
-    `lobes`: per object, the Mitsuba BSDFs of its terms that are on."""
+def local(mi, desc: Scene, scene, bsdfs: list, si, active) -> object:
+    """sum over lights and `bsdfs` of I_L pi f cos (x f_at, x (-L.D)^p) at the interactions `si`, no shadows."""
     import drjit as dr
 
     emitters = {e.id(): e for e in scene.emitters()}
-    total = mi.Color3f(0.0)
-    ctx = mi.BSDFContext()
-    shapes = {s.id(): s for s in scene.shapes()}
+    total, ctx = mi.Color3f(0.0), mi.BSDFContext()
     for k in range(len(desc.lights)):
-        ds, radiance = light_radiance(mi, desc, k, emitters[f"light{k}"], si, si.is_valid())
+        ds, radiance = light_radiance(mi, desc, k, emitters[f"light{k}"], si, active)
         wo = si.to_local(ds.d)
-        for j, bsdfs in enumerate(lobes):
-            on = _on(mi, si, shapes[f"object{j}"])
-            for bsdf in bsdfs:
-                total += dr.select(on, bsdf.eval(ctx, si, wo, on) * radiance, 0.0)
+        for bsdf in bsdfs:
+            total += dr.select(active, bsdf.eval(ctx, si, wo, active) * radiance, 0.0)
     return total
+
+
+def lit(mi, desc: Scene, scene, si, lobes: list) -> object:
+    """`local` on each object where the camera rays of `si` hit it. `lobes`: per object, the Mitsuba BSDFs of
+    its terms that are on."""
+    import drjit as dr
+
+    total = mi.Color3f(0.0)
+    shapes = {s.id(): s for s in scene.shapes()}
+    for j, bsdfs in enumerate(lobes):
+        on = _on(mi, si, shapes[f"object{j}"])
+        total += dr.select(on, local(mi, desc, scene, bsdfs, si, on), 0.0)
+    return total
+
+
+def at_points(mi, desc: Scene, scene, bsdfs: list, P, N) -> np.ndarray:
+    """`local` (n, 3) at points P with normals N (numpy, (n, 3)) facing the camera, seen from it."""
+    import drjit as dr
+
+    V = view_vectors(desc.camera, P)[0]
+    scalar = mi.variant() == SCALAR
+    rows = zip(P, N, V, strict=True) if scalar else [(P.T, N.T, V.T)]
+    found = []
+    for p, n, v in rows:
+        si = dr.zeros(mi.SurfaceInteraction3f, *(() if scalar else (len(P),)))
+        si.t, si.p, si.n = 0.0, mi.Point3f(*p), mi.Normal3f(*n)
+        si.sh_frame = mi.Frame3f(si.n)
+        si.wi = si.to_local(mi.Vector3f(*v))
+        found.append(np.asarray(local(mi, desc, scene, bsdfs, si, si.is_valid()), float))
+    return np.array(found).reshape(-1, 3) if scalar else found[0].T
+
+
+def flat(mi, desc: Scene, scene, lobes: list, index, prim, colour) -> None:
+    """Into `colour` (pixels, 3), each flat mesh's pixels (object `index`, Mitsuba's triangle `prim`): `local`
+    at their polygon's centre with its normal (S13), as core/reference.py shades them."""
+    for k, ob in enumerate(desc.objects):
+        on = index == k
+        if ob.shape == "mesh" and desc.materials[ob.material].shading == "flat" and on.any():
+            poly = polygon_mesh(ob)
+            face = at_points(mi, desc, scene, lobes[k], poly.face_centres, poly.face_normals)
+            colour[on] = face[poly.triangles[1][prim[on]]]
 
 
 def render_direct(desc: Scene, variant: str | None = None) -> Result:
     """`mitsuba-direct`: the local terms, one ray through each pixel's centre, no shadows (module doc).
     `variant`: Mitsuba's (default: LLVM where it can run, else scalar)."""
-    refuse(mitsuba_limits(desc))
+    refuse(mitsuba_direct_limits(desc))
     start = time.perf_counter()
     mi = load(variant)
     scene = mi.load_dict(scene_dict(mi, desc))
@@ -191,11 +265,12 @@ def render_direct(desc: Scene, variant: str | None = None) -> Result:
             _pixel(mi, desc, scene, cam, lobes, mi.ScalarPoint2f(x, y))
             for x, y in zip(i.ravel(), j.ravel(), strict=True)
         ]
-        colour, P, index = (np.array([s[n] for s in shaded], float) for n in range(3))
+        colour, P, index, prim = (np.array([s[n] for s in shaded], float) for n in range(4))
     else:
-        colour, P, index = _pixel(mi, desc, scene, cam, lobes, mi.Point2f(i.ravel(), j.ravel()))
+        colour, P, index, prim = _pixel(mi, desc, scene, cam, lobes, mi.Point2f(i.ravel(), j.ravel()))
         colour, P = np.asarray(colour, float).T, np.asarray(P, float).T
-    colour = np.broadcast_to(colour, (w * h, 3))  # one value where no light lit anything
+    colour = np.array(np.broadcast_to(colour, (w * h, 3)))  # one value where no light lit anything
+    flat(mi, desc, scene, lobes, np.asarray(index, int), np.asarray(prim, int), colour)
     index = np.asarray(index, int).reshape(h, w)
     rgba = np.zeros((h, w, 4), np.float32)
     covered = index >= 0
@@ -220,15 +295,17 @@ def render_direct(desc: Scene, variant: str | None = None) -> Result:
 
 
 def _pixel(mi, desc: Scene, scene, cam, lobes, position):
-    """(lit colour, hit point, object index or -1) of the rays through film `position`s (vectorised or one)."""
+    """(lit colour, hit point, object index or -1, triangle index) of the rays through film `position`s
+    (vectorised or one)."""
     import drjit as dr
 
     ray, _ = cam.sample_ray(0.0, 0.5, position, mi.Point2f(0.5))
-    si = scene.ray_intersect(ray)
+    hit = scene.ray_intersect_preliminary(ray)
+    si = hit.compute_surface_interaction(ray)
     index = dr.full(mi.Int32, -1, dr.width(si.t)) if mi.variant() != SCALAR else -1
     for shape in scene.shapes():
         index = dr.select(_on(mi, si, shape), int(shape.id()[len("object") :]), index)
-    return lit(mi, desc, scene, si, lobes), si.p, index
+    return lit(mi, desc, scene, si, lobes), si.p, index, hit.prim_index
 
 
 def _on(mi, si, shape):

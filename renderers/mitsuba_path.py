@@ -3,7 +3,9 @@
 slides' models, and the slides' models exactly where Cycles only approximates them (Phong's lobe, not a
 Beckmann Glossy BSDF).
 
-The scene is renderers/mitsuba.py's (analytic spheres, rectangles, the camera, the lights holding pi I_L);
+The scene is renderers/mitsuba.py's (analytic spheres, rectangles, the camera, the lights holding pi I_L), a
+polygon mesh's shading normal Blender's smooth vertex normals interpolated, whatever its material's shading
+(S13-S15), as Cycles shades the shade_smooth meshes of addon/blender_mesh.py;
 the path is a wavefront loop over Dr.Jit arrays, as Cycles' settings for `depth` make it
 (cycles_settings.derived_settings: max_bounces = depth, no Russian roulette here):
 - at every vertex, the ambient emission I_a k_a O_d x ambient occlusion (one cosine-weighted ray of reach
@@ -37,7 +39,7 @@ from ..core.illumination import AO_DISTANCE
 from ..core.scene import Scene
 from . import cycles_settings
 from .film import noise_of_mean, post_process
-from .mitsuba import LLVM, libllvm, light_radiance, load, object_colour, scene_dict, terms
+from .mitsuba import LLVM, corner_angle_normals, libllvm, light_radiance, load, object_colour, scene_dict, terms
 from .registry import conflict, mitsuba_limits, refuse
 from .result import Result
 
@@ -96,7 +98,7 @@ class Tracer:
         import drjit as dr
 
         self.mi, self.dr, self.desc = mi, dr, desc
-        self.scene = mi.load_dict(scene_dict(mi, desc))
+        self.scene = mi.load_dict(scene_dict(mi, desc, corner_angle_normals))  # Cycles' smooth normals
         shapes = {s.id(): s for s in self.scene.shapes()}
         self.shapes = [mi.ShapePtr(shapes[f"object{k}"]) for k in range(len(desc.objects))]
         emitters = {e.id(): e for e in self.scene.emitters()}

@@ -118,20 +118,26 @@ def mitsuba_missing() -> str | None:
 
 
 def mitsuba_limits(desc) -> str | None:
-    """The Mitsuba paths (renderers/mitsuba.py): the extra installed, and shapes and textures it converts."""
+    """The Mitsuba paths (renderers/mitsuba.py): the extra installed, and the textures and models it converts."""
     missing = mitsuba_missing()
     if missing:
         return missing
     for i, ob in enumerate(desc.objects):
-        if ob.shape not in ("sphere", "plane"):
-            return f"objects[{i}] is a {ob.shape}: Mitsuba here renders analytic spheres and planes"
-        if ob.shape == "sphere" and desc.materials[ob.material].checker > 0:
-            return f"objects[{i}] is a sphere with a checker: Mitsuba here checkers planes only"
+        if ob.shape != "plane" and desc.materials[ob.material].checker > 0:
+            return f"objects[{i}] is a {ob.shape} with a checker: Mitsuba here checkers planes only"
     for name, m in desc.materials.items():
         for term in reflection.TERMS:
             if reflection.MODELS[getattr(m, term)].mitsuba is None:
                 return f"materials[{name!r}].{term} = {getattr(m, term)!r} has no Mitsuba BSDF yet"
     return None
+
+
+def mitsuba_direct_limits(desc) -> str | None:
+    """`mitsuba_limits`, and no Gouraud shading (docs/mitsuba.md): S14 evaluates the model at every vertex,
+    some facing away from the viewer, where a BSDF is 0 by definition."""
+    gouraud = next((name for name, m in desc.materials.items() if m.shading == "gouraud"), None)
+    why = f"materials[{gouraud!r}] is Gouraud shaded (S14): a BSDF is 0 at the vertices facing away (N.V < 0)"
+    return mitsuba_limits(desc) or (why if gouraud else None)
 
 
 def lazy(module: str, function: str) -> Callable[..., Result]:
@@ -246,7 +252,7 @@ RENDERERS: dict[str, Renderer] = {
             lazy("mitsuba", "render_direct"),
             False,
             (),
-            mitsuba_limits,
+            mitsuba_direct_limits,
         ),
     )
 }

@@ -16,19 +16,20 @@ from unittest import mock
 import numpy as np
 import pytest
 
-from illumination_lab.core import energy, illumination, presets, reference, reflection
+from illumination_lab.core import energy, illumination, presets, reference, reflection, vectors
 from illumination_lab.core.camera import view_vectors
 from illumination_lab.core.interval import Interval
 from illumination_lab.core.reflection import principled_tables
 from illumination_lab.core.reflection.directions import Directions
 from illumination_lab.core.scene import with_setting
 from illumination_lab.renderers import mitsuba as mitsuba_path
-from illumination_lab.renderers.registry import MITSUBA_INSTALL, RENDERERS, mitsuba_limits, mitsuba_missing
+from illumination_lab.renderers.registry import MITSUBA_INSTALL, RENDERERS, mitsuba_direct_limits, mitsuba_missing
 
 ROOT = Path(__file__).resolve().parents[1]
 SIZE = (128, 64)
 EPS = 2.0**-15  # the float32 direction error of N, L and V, in radians: docs/conventions.md, "Mitsuba direct"
 EDGE_PIXELS = 1  # pixel centres within float32's reach of a silhouette: the same derivation
+DP = 2.0**-15  # the float32 error of a hit point, in scene units: the same derivation
 
 installed = pytest.mark.skipif(
     mitsuba_missing() is not None, reason="Mitsuba is not installed (an optional extra): `make test-mitsuba`"
@@ -55,6 +56,7 @@ def scenes():
     yield from (with_setting(matte, "*", "diffuse", model) for model in DIFFUSE)
     yield with_setting(with_setting(matte, "*", "diffuse", "toon-diffuse"), "*", "diffuse_toon_smooth", 0.15)
     yield from (presets.PRESETS[name].scene(SIZE) for name in ("principled", "principled-ggx"))
+    yield from (with_setting(presets.PRESETS["shading"].scene(SIZE), "*", "shading", s) for s in ("flat", "per-pixel"))
 
 
 SPECULAR = ("beckmann", "ggx", "ward", "ward-1992")  # at their defaults; the toons with a ramp (their bound)
@@ -80,6 +82,8 @@ NAMES = [
     "toon-diffuse",
     "principled",
     "principled-ggx",
+    "shading-flat",
+    "shading-per-pixel",
 ]
 
 
@@ -136,32 +140,71 @@ def term_error(desc, light, m, term: str, extra: float, h: float, pixels):
     return interval_error(desc, light, m, term, pixels) + colour * extra * EPS
 
 
+def mesh_pixels(desc):
+    """Per pixel, for the polygon meshes (conventions.md, "Mitsuba direct", meshes): the direction error of
+    the normal (EPS, or per pixel (S15) EPS plus the interpolated normal's move when Mitsuba's barycentrics
+    are those of a point DP away), and the pixels the float32 bound does not hold (`unbounded`): a flat
+    mesh's within DP of a triangle's edge (either face's value), a per-pixel one's where the interpolated
+    normal may face away from the viewer (the reference shades with it, a BSDF is 0 there)."""
+    g = reference.geometry(desc)
+    eps, unbounded = np.full(g["index"].shape, EPS), np.zeros(g["index"].shape, bool)
+    for k, ob in enumerate(desc.objects):
+        on = g["index"] == k
+        if ob.shape != "mesh" or not on.any():
+            continue
+        poly = reference.polygon_mesh(ob)
+        tris = poly.triangles[0][g["tri"][on]]
+        corner = poly.verts[tris]  # (n, 3 corners, 3)
+        opposite = [np.linalg.norm(corner[:, (i + 2) % 3] - corner[:, (i + 1) % 3], axis=-1) for i in range(3)]
+        area2 = np.linalg.norm(np.cross(corner[:, 1] - corner[:, 0], corner[:, 2] - corner[:, 0]), axis=-1)
+        height = np.stack([area2 / e for e in opposite], axis=-1)  # each corner's altitude
+        uv = g["uv"][on]
+        w = np.stack([1.0 - uv[:, 0] - uv[:, 1], uv[:, 0], uv[:, 1]], axis=-1)
+        if desc.materials[ob.material].shading == "flat":
+            unbounded[on] = np.min(w * height, axis=-1) <= DP
+            continue
+        n = poly.vertex_normals[tris]
+        m = np.sum(w[..., None] * n, axis=1)
+        moved = sum(np.linalg.norm(n[:, i] - n[:, 0], axis=-1) / height[:, i] for i in (1, 2))
+        eps[on] = EPS + DP * moved / np.linalg.norm(m, axis=-1)
+        V = view_vectors(desc.camera, g["P"][on])[0]
+        unbounded[on] = np.sum(vectors.normalize(m) * V, axis=-1) <= eps[on] + EPS
+    return eps, unbounded
+
+
 def bound(desc, ref) -> np.ndarray:
     """docs/conventions.md, "Mitsuba direct", per pixel: per light, each term's colour times its rate of
     change with the directions (N.L: 2, the specular lobe's RATES or `interval_error`, Warn's (-L.D)^p: p,
     f_at: 2, each times EPS); fog's ramp moved by the depth's error; normalising by the peak doubles the
     error over the peak."""
     index = reference.geometry(desc)["index"]
+    eps = mesh_pixels(desc)[0] / EPS  # the directions' error in EPS: 1 but on a per-pixel mesh
     total = np.full(index.shape, 2.0**-20)  # the pixel's sums and products, at most 16 roundings of values <= 4
     for light in desc.lights:
         extra = 2.0 * desc.options.attenuation + (light.spot_exponent if light.type == "spot" else 0.0)
         h = least_half_sum(desc, light)
         for k, ob in enumerate(desc.objects):
             m, pixels = desc.materials[ob.material], index == k
+            closed = all(getattr(m, t) in ("lambert", *RATES) for t in reflection.TERMS)
+            assert ob.shape != "mesh" or closed, "a mesh's bound here takes the closed-form rates only"
             terms = (term_error(desc, light, m, term, extra, h, pixels) for term in reflection.TERMS)
-            total[pixels] += max(light.color) * sum(terms)
+            total[pixels] += max(light.color) * sum(terms) * eps[pixels]
     if desc.fog.enabled:
         total += EPS / max(desc.fog.z_b - desc.fog.z_a, 1e-6)
     return 2.0 * total / float(ref[..., :3].max()) if desc.options.saturation == "normalize" else total
 
 
 def agreement(image, desc):
-    """(largest difference where both cover the pixel over its bound, pixels covered by one only)."""
+    """(largest difference where both cover the pixel over its bound, pixels covered by one only), leaving
+    out a mesh's pixels the bound does not hold (`mesh_pixels`), under 1 % of the image."""
     ref = reference.render(desc)
     a, b = image[..., 3] > 0, ref[..., 3] > 0
+    unbounded = mesh_pixels(desc)[1]
     assert (a & b).sum() > 0.1 * a.size, "the scene shows too little to compare"
-    error = np.abs(image[a & b, :3] - ref[a & b, :3]).max(axis=-1)
-    return float(np.max(error / bound(desc, ref)[a & b])), int((a != b).sum())
+    assert unbounded.mean() < 0.01, unbounded.sum()
+    both = a & b & ~unbounded
+    error = np.abs(image[both, :3] - ref[both, :3]).max(axis=-1)
+    return float(np.max(error / bound(desc, ref)[both])), int((a != b).sum())
 
 
 @installed
@@ -185,8 +228,13 @@ def test_the_scalar_variant_renders_the_same():
 @installed
 @pytest.mark.mitsuba
 def test_what_mitsuba_direct_cannot_express_is_refused_before_any_work():
-    why = RENDERERS["mitsuba-direct"].cannot_render(presets.PRESETS["shading"].scene(SIZE))
-    assert why == "objects[0] is a mesh: Mitsuba here renders analytic spheres and planes"
+    desc = presets.PRESETS["shading"].scene(SIZE)
+    why = RENDERERS["mitsuba-direct"].cannot_render(desc)
+    assert why == "materials['centre'] is Gouraud shaded (S14): a BSDF is 0 at the vertices facing away (N.V < 0)"
+    checkered = with_setting(with_setting(desc, "*", "shading", "flat"), "centre", "checker", 1.0)
+    assert RENDERERS["mitsuba-direct"].cannot_render(checkered) == (
+        "objects[1] is a mesh with a checker: Mitsuba here checkers planes only"
+    )
 
 
 def test_without_the_extra_a_mitsuba_renderer_refuses_in_one_line(tmp_path):
@@ -201,7 +249,7 @@ def test_without_the_extra_a_mitsuba_renderer_refuses_in_one_line(tmp_path):
     assert done.stderr.count("\n") == 1 and MITSUBA_INSTALL in done.stderr, done.stderr
 
 
-EXPRESSIBLE = [name for name, p in presets.PRESETS.items() if mitsuba_limits(p.scene(SIZE)) is None]
+EXPRESSIBLE = [name for name, p in presets.PRESETS.items() if mitsuba_direct_limits(p.scene(SIZE)) is None]
 
 
 @installed
