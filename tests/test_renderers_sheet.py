@@ -119,11 +119,11 @@ installed = pytest.mark.skipif(
 
 @installed
 @pytest.mark.mitsuba
-def test_mitsuba_leaves_out_the_polygon_sphere_and_keeps_every_model():
+def test_mitsuba_direct_leaves_out_the_gouraud_sphere_and_keeps_every_model():
     plan = plans.renderer_pair(["phong-n", "shading", "ggx-vs-beckmann"], SIZE, LOCAL, (5, 0))
     assert [r.id for r in plan.rows] == ["phong-n", "ggx-vs-beckmann"]  # every model has its Mitsuba BSDF
-    left = plan.notes[-1]  # F4's 12 x 6 polygon sphere is a mesh
-    assert "shading (mitsuba-direct: objects[0] is a mesh" in left and "ggx-vs-beckmann" not in left
+    left = plan.notes[-1]  # F4's Gouraud sphere: mitsuba-direct shades points, S14 vertices
+    assert "shading (mitsuba-direct: materials['centre'] is Gouraud shaded" in left and "ggx-vs-beckmann" not in left
 
 
 @installed
