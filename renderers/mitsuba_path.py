@@ -36,6 +36,7 @@ import numpy as np
 
 from ..core.camera import frame
 from ..core.illumination import AO_DISTANCE
+from ..core.reference import polygon_mesh
 from ..core.scene import Scene
 from . import cycles_settings
 from .film import noise_of_mean, post_process
@@ -45,6 +46,7 @@ from .result import Result
 
 LANES = 1 << 19  # samples traced at once: a pass of the wavefront, its memory bounded
 FAR = 1.0e10  # the depth pass where the pixel centre misses (Cycles' value there)
+TERMINATOR = 0.1  # Blender's Object.shadow_terminator_geometry_offset, which the builds leave at its default
 # Rounds stopped by noise: PILOT_SAMPLES a half, doubling, to Cycles' most a half and round
 ROUNDS = int(np.log2(cycles_settings.MAX_SAMPLES // cycles_settings.PILOT_SAMPLES)) + 1
 NEEDS_LLVM = (
@@ -105,6 +107,13 @@ class Tracer:
         self.emitters = [emitters[f"light{k}"] for k in range(len(desc.lights))]
         self.surfaces = [surface(mi, desc, ob) for ob in desc.objects]
         self.bounces = cycles_settings.derived_settings(desc, depth, 1)["max_bounces"]
+        self.corners = {}  # per mesh object, each triangle's corners' positions and Blender normals
+        for j, ob in enumerate(desc.objects):
+            if ob.shape == "mesh":
+                poly = polygon_mesh(ob)
+                tris = poly.triangles[0]
+                data = (poly.verts, corner_angle_normals(poly))
+                self.corners[j] = [[mi.Float(np.ravel(x[tris[:, c]])) for c in range(3)] for x in data]
         self.ctx = mi.BSDFContext()
 
     def render(self, spp: int, seed: int):
@@ -203,9 +212,45 @@ class Tracer:
                         f += dr.select(on, lobe.bsdf.eval(self.ctx, si, wo, on), 0.0)
             value = f * radiance
             lit = active & ((value.x > 0.0) | (value.y > 0.0) | (value.z > 0.0))
-            lit &= ~self.scene.ray_test(si.spawn_ray_to(ds.p), lit)
+            start = mi.SurfaceInteraction3f(si)
+            for j in self.corners:
+                start.p += self.terminator_offset(si, ds.d, j, self.on(si, j, lit))
+            lit &= ~self.scene.ray_test(start.spawn_ray_to(ds.p), lit)
             total += dr.select(lit, value, 0.0)
         return total
+
+    def terminator_offset(self, si, L, j: int, on):
+        """Where Cycles starts a shadow ray towards L from a smooth triangle of mesh j (its light/sample.h,
+        shadow_ray_offset, after Hanika's "Hacking the shadow terminator", 2021): lifted from the triangle
+        towards the smooth surface its vertex normals describe, where the triangle all but faces away from
+        the light (N_g.L under TERMINATOR, blended in); 0 elsewhere and off `on`."""
+        mi, dr = self.mi, self.dr
+        V, N = ([dr.gather(mi.Vector3f, x, si.prim_index, on) for x in corners] for corners in self.corners[j])
+        b = [1.0 - si.uv.x - si.uv.y, si.uv.x, si.uv.y]
+        P = V[0] * b[0] + V[1] * b[1] + V[2] * b[2]
+        n = N[0] * b[0] + N[1] * b[1] + N[2] * b[2]
+        facing = dr.select(dr.dot(si.n, si.to_world(si.wi)) < 0.0, -1.0, 1.0)  # both normals face the ray
+        Ng, Ns = si.n * facing, si.sh_frame.n * facing
+        NL = dr.dot(Ns, L)
+        Ng = dr.select(NL < 0.0, -Ng, Ng)
+        NL, NgL = dr.abs(NL), dr.dot(Ng, L)
+        amount = dr.select(NL < TERMINATOR, 2.0 - (NgL + NL) / TERMINATOR, 1.0 - NgL / TERMINATOR)
+        amount = dr.clip(amount, 0.0, 1.0)
+        # the parabola through the corners' tangent planes, bounded by their local linear envelope
+        a, c = dr.dot(N[2] - N[0], V[0] - V[2]), dr.dot(N[1] - N[0], V[1] - V[0])
+        bb = dr.dot(N[2] - N[1], V[1] - V[2])
+        u, v = b[0], b[1]
+        h = a * u * (u - 1.0) + (a + bb + c) * u * v + bb * v * (v - 1.0)
+        outward = dr.dot(n, Ng) > 0.0
+        sign = dr.select(outward, 1.0, -1.0)
+        reach = []
+        for i in range(3):
+            others = [V[k] - V[i] for k in range(3) if k != i]
+            edge = dr.maximum(dr.maximum(dr.dot(others[0], N[i]) * sign, dr.dot(others[1], N[i]) * sign), 0.0)
+            reach.append(dr.maximum(dr.dot(V[i] - P, N[i]) * sign + edge, 0.0))
+        least = dr.minimum(dr.minimum(reach[0], reach[1]), reach[2])
+        h = dr.select(outward, dr.maximum(least, h * 0.5), dr.minimum(-least, h * 0.5))
+        return dr.select(on & (amount > 0.0), n * h * amount, 0.0)
 
     def scatter(self, si, active, sampler):
         """One lobe sampled per path: (the throughput's factor, the new direction in the local frame,
