@@ -421,7 +421,25 @@ def expectation(desc: Scene, columns: tuple[Column, Column], blender) -> tuple[b
         approximated.append(f"{name}{f' ({values})' if values else ''}: {', '.join(parts)}")
     if approximated:
         return False, "differs by design: " + ". ".join(approximated)
+    split = split_closures(desc, renderers, terms)
+    if split:
+        return False, f"differs by design: the occluded ambient after a {split} bounce ({AMBIENT_RULE})"
     return True, "same BRDF: differences are noise"
+
+
+# docs/mitsuba.md, "How close": Cycles picks one of the closures by its own sample weights
+AMBIENT_RULE = "cycles hides it from its diffuse closure's rays, mitsuba's one BSDF calls every ray glossy"
+
+
+def split_closures(desc: Scene, renderers, terms: dict) -> str | None:
+    """The model on a term that is on whose Cycles counterpart sends rays of more than one kind (its closures),
+    where path tracing shows the occluded ambient (seen by every ray but a diffuse one) and one of the two
+    renders Cycles' closures and the other a Mitsuba BSDF; else None."""
+    kinds = {ENGINES[r].bsdfs for r in renderers}
+    glowing = desc.options.ambient and max(desc.ambient) > 0 and any(m.ka > 0 for m in desc.materials.values())
+    if kinds != {"cycles", "mitsuba"} or ENGINES[renderers[0]].light != PATHS or not glowing:
+        return None
+    return next((name for name in terms if len(reflection.MODELS[name].counterpart.scatters) > 1), None)
 
 
 def renderer_pair(names: list[str], resolution, columns: list[Column], blender=None) -> Plan:

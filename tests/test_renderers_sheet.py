@@ -147,3 +147,16 @@ def test_rows_of_the_same_brdf_differ_by_noise_alone_and_the_phong_row_by_more(b
     }
     assert found["diffuse-kd"][1] <= bound and found["attenuation"][1] <= bound, found
     assert found["phong-n"][1] > 2.0 * bound, found
+
+
+def test_a_principled_row_under_the_occluded_ambient_differs_by_design_and_only_there():
+    # Principled sends diffuse and glossy rays in Cycles (two closures) and one BSDF's in Mitsuba: the ambient,
+    # unseen by diffuse rays, then differs (docs/mitsuba.md); with the ambient off, or between two Cycles
+    # renders, the expectation is one.
+    paths = (plans.Column("cycles"), plans.Column("mitsuba"))
+    desc = presets.get("principled").scene(SIZE)
+    same, why = plans.expectation(desc, paths, (5, 0))
+    assert not same and why.startswith("differs by design: the occluded ambient after a principled bounce"), why
+    dark = replace(desc, options=replace(desc.options, ambient=False))
+    assert plans.expectation(dark, paths, (5, 0)) == (True, "same BRDF: differences are noise")
+    assert plans.expectation(presets.get("diffuse-kd").scene(SIZE), paths, (5, 0))[0]  # Lambert: one closure
