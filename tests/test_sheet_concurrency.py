@@ -96,9 +96,10 @@ def running(pid: int) -> bool:
 @pytest.mark.skipif(sys.platform != "linux", reason="the workers' parent-death signal is Linux's (prctl)")
 @pytest.mark.parametrize("how", ["SIGKILL", "SIGTERM", "Ctrl-C"])
 def test_a_sheet_killed_or_interrupted_mid_render_takes_its_workers_with_it(tmp_path, how):
-    """--jobs 2, stopped after three cells: the worker processes are gone within 2 s (before, SIGKILL and
-    SIGTERM left them running on, forever once idle). Ctrl-C, sent to the sheet's process group as a
-    terminal sends it, and SIGTERM are one line and exit 128 + the signal, and the sheet is not written."""
+    """--jobs 2, stopped after three cells (or more, done before the signal arrives): the worker processes
+    are gone within 2 s (before, SIGKILL and SIGTERM left them running on, forever once idle). Ctrl-C, sent
+    to the sheet's process group as a terminal sends it, and SIGTERM are one line and exit 128 + the signal,
+    and the sheet is not written."""
     presets = [arg for name in ("whitted", "shadows", "rgb", "ambient", "phong-n") for arg in ("--preset", name)]
     argv = ["slides", *presets, "--renderers", "whitted,reference", "--size", "512", "256", "--jobs", "2"]
     argv += ["--no-cache", "--out", tmp_path / "out"]
@@ -126,6 +127,8 @@ def test_a_sheet_killed_or_interrupted_mid_render_takes_its_workers_with_it(tmp_
         else:
             sheet.send_signal(getattr(signal, how))
         code = sheet.wait(timeout=30)
+        # A cell may finish between the third line and the signal: the sheet counts what it printed
+        done += sum(line.startswith("[") for line in sheet.stdout.read().splitlines())
         deadline = time.monotonic() + 2
         while any(map(running, workers)) and time.monotonic() < deadline:
             time.sleep(0.02)
@@ -140,5 +143,6 @@ def test_a_sheet_killed_or_interrupted_mid_render_takes_its_workers_with_it(tmp_
         sig = signal.SIGINT if how == "Ctrl-C" else signal.SIGTERM
         lines = (tmp_path / "stderr").read_text().splitlines()
         assert code == 128 + sig
-        assert lines == [f"sheets.py: interrupted by {sig.name} after 3 of 10 cells: the sheet is not written"]
+        assert 3 <= done < 10, done
+        assert lines == [f"sheets.py: interrupted by {sig.name} after {done} of 10 cells: the sheet is not written"]
         assert not (tmp_path / "out" / "slides.json").exists()
