@@ -86,8 +86,14 @@ def processes(workers: int, needs_blender: bool = False, threads: int = 1) -> It
     try:
         yield pool
     except BaseException:
-        for process in pool._processes.values():  # Python 3.14 has pool.kill_workers()
+        killed = list(pool._processes.values())
+        for process in killed:  # Python 3.14 has pool.kill_workers()
             process.kill()
+        for process in killed:
+            process.join()
+        # A worker killed while it sent a result leaves the pool's reader waiting for the rest, for ever, while
+        # any writer is open (1 sheet in about 20 sent SIGTERM hung in shutdown): ours is the last, closed here
+        pool._result_queue._writer.close()
         raise
     finally:
         pool.shutdown(cancel_futures=True)

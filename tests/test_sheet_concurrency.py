@@ -146,3 +146,18 @@ def test_a_sheet_killed_or_interrupted_mid_render_takes_its_workers_with_it(tmp_
         assert 3 <= done < 10, done
         assert lines == [f"sheets.py: interrupted by {sig.name} after {done} of 10 cells: the sheet is not written"]
         assert not (tmp_path / "out" / "slides.json").exists()
+
+
+def test_a_worker_killed_while_it_sends_its_result_leaves_no_pool_waiting():
+    """The pool is stopped (its workers killed) while one sends a 400 MB result: tests/scripts/
+    result_cut_short.py raises as the transfer's first bytes arrive. Its reader then waited for the rest for
+    ever, the sheet's own writer of that pipe keeping it open: a sheet sent SIGTERM hung in the pool's
+    shutdown (twice in about 40 runs of the test above, under load). Now it shuts down in well under a second."""
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "tests" / "scripts" / "result_cut_short.py")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        preexec_fn=signals.at_default,
+    )
+    assert done.returncode == 0 and done.stdout == "shut down\n", done.stderr[-2000:]
