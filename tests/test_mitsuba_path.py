@@ -107,7 +107,6 @@ def test_mitsuba_is_cycles_within_their_noise(bpy, name):
     within_noise(scenes(specular=False, emission=True)[name])
 
 
-@pytest.mark.skipif(reflection.MODELS["ggx"].mitsuba is None, reason="no Mitsuba BSDF for GGX here yet")
 def test_a_surface_of_two_smooth_lobes_is_cycles_within_their_noise(bpy):
     """The shadows preset's spheres Lambert + GGX (r = 0.4, F0 = 1: Cycles' Glossy GGX exactly): a bounce
     picks one of two lobes, weighted by the mixture's density over both."""
